@@ -1,0 +1,55 @@
+cmake_minimum_required(VERSION 3.25)
+project(sagitta VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SAGITTA_BUILD_TESTS "Build unit tests" ON)
+option(SAGITTA_BUILD_BENCH "Build benchmarks in bench/" OFF)
+option(SAGITTA_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(SAGITTA_WERROR "Treat warnings as errors" OFF)
+
+add_compile_options(-Wall -Wextra)
+if(SAGITTA_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(SAGITTA_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d)
+find_package(Ceres REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+
+include(cmake/SagittaHelpers.cmake)
+
+if(SAGITTA_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+endif()
+
+# Absolute paths the tests use to find checked-in data.
+set(SAGITTA_TESTDATA_DIR "${CMAKE_SOURCE_DIR}/testdata")
+
+# Layers, bottom to top (an include may only point down): core -> calibration, synth, tracker
+# -> kinematics -> dynamics -> cli.
+add_subdirectory(core)
+add_subdirectory(calibration)
+add_subdirectory(synth)
+add_subdirectory(tracker)
+add_subdirectory(kinematics)
+add_subdirectory(dynamics)
+add_subdirectory(cli)
+if(SAGITTA_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

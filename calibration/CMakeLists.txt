@@ -1,0 +1,1 @@
+sagitta_add_library(calibration SOURCES calibration_placeholder.cpp DEPS sagitta_core)

@@ -1,0 +1,28 @@
+# sagitta_add_library(<name> SOURCES ... DEPS ...)
+#   One library per folder. Target name sagitta_<name>; include root is the repository top,
+#   so code includes "core/csv.h", "kinematics/butterworth.h", ...
+function(sagitta_add_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_library(sagitta_${name} STATIC ${ARG_SOURCES})
+  target_include_directories(sagitta_${name} PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(sagitta_${name} PUBLIC ${ARG_DEPS})
+  target_compile_definitions(sagitta_${name} PRIVATE SAGITTA_VERSION="${PROJECT_VERSION}")
+endfunction()
+
+# sagitta_add_test(<module> <name> SOURCES ... DEPS ...)
+#   A GoogleTest executable <module>_<name>; its tests are registered with CTest as
+#   <module>/<Suite>.<Test>. SAGITTA_TESTDATA_DIR and SAGITTA_SHARED_DIR are compiled in.
+function(sagitta_add_test module name)
+  if(NOT SAGITTA_BUILD_TESTS)
+    return()
+  endif()
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  set(target ${module}_${name})
+  add_executable(${target} ${ARG_SOURCES})
+  target_link_libraries(${target} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gmock GTest::gtest_main)
+  target_compile_definitions(${target} PRIVATE
+    SAGITTA_TESTDATA_DIR="${SAGITTA_TESTDATA_DIR}"
+    SAGITTA_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  gtest_discover_tests(${target} TEST_PREFIX "${module}/" DISCOVERY_TIMEOUT 60
+    WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
+endfunction()

@@ -1,0 +1,70 @@
+// Error tiers used across sagitta.
+//   InputError      – a user's file, option or data is wrong. The message is one line and names
+//                     the file / field / value. The CLI maps it to exit code kExitBadInput.
+//   ProcessingError – valid input on which an algorithm could not produce a trustworthy result
+//                     (e.g. too few calibration views, a tracker that lost every marker).
+//   SAGITTA_CHECK   – an invariant of our own code; failure is a bug (std::logic_error).
+#pragma once
+
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace sagitta {
+
+// Process exit codes of the `sagitta` executable (documented in README.md and docs/formats.md).
+enum ExitCode : int {
+  kExitOk = 0,
+  kExitInternalError = 1,  // a bug: an invariant failed
+  kExitUsage = 2,          // bad command line (unknown option, missing argument)
+  kExitBadInput = 3,       // bad input file, option value or data
+  kExitProcessing = 4,     // processing failed on valid input
+};
+
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class ProcessingError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+namespace internal {
+[[noreturn]] void ThrowCheckFailure(const char* expr, const char* file, int line,
+                                    const std::string& message);
+
+// Streams the values of a message together: Cat("a=", 1, " b=", 2.5).
+template <typename... Args>
+std::string Cat(const Args&... args) {
+  std::ostringstream os;
+  os.precision(10);
+  (os << ... << args);
+  return os.str();
+}
+}  // namespace internal
+
+using internal::Cat;
+
+}  // namespace sagitta
+
+// Invariant check: throws std::logic_error naming the expression, place and message.
+#define SAGITTA_CHECK(cond, ...)                                                        \
+  do {                                                                                  \
+    if (!(cond)) {                                                                      \
+      ::sagitta::internal::ThrowCheckFailure(#cond, __FILE__, __LINE__,                 \
+                                             ::sagitta::internal::Cat("" __VA_OPT__(, ) \
+                                                                          __VA_ARGS__)); \
+    }                                                                                   \
+  } while (0)
+
+// Option validation inside an options struct's Check(): names the option, its value and the
+// violated constraint, e.g. "option cutoff_hz = -1: must be > 0".
+#define SAGITTA_CHECK_OPTION(cond, name, value, constraint)                              \
+  do {                                                                                   \
+    if (!(cond)) {                                                                       \
+      throw ::sagitta::InputError(                                                       \
+          ::sagitta::internal::Cat("option ", name, " = ", value, ": must be ", constraint)); \
+    }                                                                                    \
+  } while (0)

@@ -1,0 +1,54 @@
+#include "core/landmark_table.h"
+
+#include "core/csv.h"
+#include "core/error.h"
+
+namespace sagitta {
+
+LandmarkTable LandmarkTableFromTimeSeries(const TimeSeries& ts, const std::string& source) {
+  if (!ts.has_frame()) throw InputError(Cat(source, ": missing required column 'frame'"));
+  LandmarkTable t;
+  t.frame = ts.frame();
+  t.time_s = ts.time_s();
+  for (Landmark l : kAllLandmarks) {
+    for (const char* unit : {"px", "m"}) {
+      const std::string cx = LandmarkColumnX(l, unit), cy = LandmarkColumnY(l, unit);
+      const bool hx = ts.Has(cx), hy = ts.Has(cy);
+      if (!hx && !hy) continue;
+      if (hx != hy) {
+        throw InputError(Cat(source, ": column '", hx ? cx : cy, "' without '", hx ? cy : cx, "'"));
+      }
+      if (!t.unit.empty() && t.unit != unit) {
+        throw InputError(Cat(source, ": column '", cx, "' is in ", unit,
+                             " but other landmarks are in ", t.unit));
+      }
+      if (t.Present(l)) throw InputError(Cat(source, ": landmark '", LandmarkName(l), "' given twice"));
+      t.unit = unit;
+      t.x[LandmarkIndex(l)] = ts.Column(cx);
+      t.y[LandmarkIndex(l)] = ts.Column(cy);
+    }
+  }
+  if (t.unit.empty()) {
+    throw InputError(Cat(source, ": no landmark columns (expected e.g. 'heel_x_px,heel_y_px')"));
+  }
+  return t;
+}
+
+TimeSeries LandmarkTableToTimeSeries(const LandmarkTable& table) {
+  SAGITTA_CHECK(table.unit == "px" || table.unit == "m", "unit ", table.unit);
+  TimeSeries ts(table.time_s, table.frame);
+  for (Landmark l : kAllLandmarks) {
+    if (!table.Present(l)) continue;
+    ts.AddColumn(LandmarkColumnX(l, table.unit), table.x[LandmarkIndex(l)]);
+    ts.AddColumn(LandmarkColumnY(l, table.unit), table.y[LandmarkIndex(l)]);
+  }
+  return ts;
+}
+
+LandmarkTable ReadLandmarkCsv(const std::filesystem::path& path) {
+  CsvReadOptions opt;
+  opt.require_frame = true;
+  return LandmarkTableFromTimeSeries(ReadTimeSeriesCsv(path, opt), path.string());
+}
+
+}  // namespace sagitta

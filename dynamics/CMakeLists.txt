@@ -1,0 +1,1 @@
+sagitta_add_library(dynamics SOURCES dynamics_placeholder.cpp DEPS sagitta_core)

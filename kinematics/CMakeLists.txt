@@ -1,0 +1,1 @@
+sagitta_add_library(kinematics SOURCES kinematics_placeholder.cpp DEPS sagitta_core)

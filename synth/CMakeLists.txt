@@ -1,0 +1,1 @@
+sagitta_add_library(synth SOURCES synth_placeholder.cpp DEPS sagitta_core)

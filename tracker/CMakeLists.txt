@@ -1,0 +1,1 @@
+sagitta_add_library(tracker SOURCES tracker_placeholder.cpp DEPS sagitta_core)
