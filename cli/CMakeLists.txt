@@ -7,9 +7,13 @@ target_link_libraries(sagitta PRIVATE sagitta_core sagitta_calibration sagitta_s
 target_compile_definitions(sagitta PRIVATE SAGITTA_VERSION="${PROJECT_VERSION}")
 set_target_properties(sagitta PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
-# End-to-end tests of the executable (exit codes, messages, outputs).
-sagitta_add_test(cli tests SOURCES cli_test.cpp DEPS sagitta_core)
-if(SAGITTA_BUILD_TESTS)
-  add_dependencies(cli_tests sagitta)
-  target_compile_definitions(cli_tests PRIVATE SAGITTA_EXE="$<TARGET_FILE:sagitta>")
-endif()
+# End-to-end tests of the executable, one file per stage: cli/<stage>_cli_test.cpp
+# (exit codes, one-line messages, outputs). They use cli/test_util.h to run the binary.
+file(GLOB cli_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_cli_test.cpp)
+foreach(src ${cli_tests})
+  get_filename_component(stem ${src} NAME_WE)
+  sagitta_add_test(cli ${stem} SOURCES ${src} DEPS sagitta_core FIXTURES synth_default)
+  if(SAGITTA_BUILD_TESTS)
+    add_dependencies(cli_${stem} sagitta)
+  endif()
+endforeach()

@@ -1,0 +1,12 @@
+# Benchmarks (Google Benchmark), off by default: -DSAGITTA_BUILD_BENCH=ON.
+# One executable per file bench/<name>_bench.cpp, linked against all libraries.
+file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
+foreach(src ${bench_sources})
+  get_filename_component(stem ${src} NAME_WE)
+  add_executable(${stem} ${src})
+  target_link_libraries(${stem} PRIVATE sagitta_core sagitta_calibration sagitta_synth
+    sagitta_tracker sagitta_kinematics sagitta_dynamics benchmark::benchmark)
+  target_compile_definitions(${stem} PRIVATE SAGITTA_TESTDATA_DIR="${SAGITTA_TESTDATA_DIR}"
+    SAGITTA_EXE="${PROJECT_BINARY_DIR}/bin/sagitta")
+  set_target_properties(${stem} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+endforeach()
