@@ -10,15 +10,22 @@
 namespace sagitta {
 namespace {
 
-double PositiveNumber(const YAML::Node& node, const std::string& source, const std::string& field) {
+enum class Bound { kPositive, kNonNegative, kAny };
+
+double Number(const YAML::Node& node, const std::string& source, const std::string& field,
+              Bound bound = Bound::kPositive) {
   double v = 0.0;
   try {
     v = node.as<double>();
   } catch (const YAML::Exception&) {
     throw InputError(Cat(source, ": field '", field, "': '", node.Scalar(), "' is not a number"));
   }
-  if (!std::isfinite(v) || v <= 0.0) {
+  if (!std::isfinite(v)) throw InputError(Cat(source, ": field '", field, "' = ", v, ": must be finite"));
+  if (bound == Bound::kPositive && v <= 0.0) {
     throw InputError(Cat(source, ": field '", field, "' = ", v, ": must be > 0"));
+  }
+  if (bound == Bound::kNonNegative && v < 0.0) {
+    throw InputError(Cat(source, ": field '", field, "' = ", v, ": must be >= 0"));
   }
   return v;
 }
@@ -37,8 +44,8 @@ Subject ReadSubjectYaml(const std::filesystem::path& path) {
   if (!root.IsMap()) throw InputError(Cat(source, ": expected a YAML mapping with 'mass_kg'"));
   if (!root["mass_kg"]) throw InputError(Cat(source, ": missing field 'mass_kg'"));
   Subject s;
-  s.mass_kg = PositiveNumber(root["mass_kg"], source, "mass_kg");
-  if (root["height_m"]) s.height_m = PositiveNumber(root["height_m"], source, "height_m");
+  s.mass_kg = Number(root["mass_kg"], source, "mass_kg");
+  if (root["height_m"]) s.height_m = Number(root["height_m"], source, "height_m");
   if (const YAML::Node segs = root["segments"]) {
     if (!segs.IsMap()) throw InputError(Cat(source, ": field 'segments' must be a mapping"));
     for (const auto& kv : segs) {
@@ -52,13 +59,15 @@ Subject ReadSubjectYaml(const std::filesystem::path& path) {
       }
       p.proximal = n["proximal"].as<std::string>();
       p.distal = n["distal"].as<std::string>();
-      auto opt = [&](const char* key, std::optional<double>* out) {
-        if (n[key]) *out = PositiveNumber(n[key], source, f + "." + key);
+      auto opt = [&](const char* key, std::optional<double>* out, Bound bound) {
+        if (n[key]) *out = Number(n[key], source, f + "." + key, bound);
       };
-      opt("length_m", &p.length_m);
-      opt("mass_kg", &p.mass_kg);
-      opt("com_from_proximal_m", &p.com_from_proximal_m);
-      opt("inertia_kgm2", &p.inertia_kgm2);
+      opt("length_m", &p.length_m, Bound::kPositive);
+      opt("mass_kg", &p.mass_kg, Bound::kPositive);
+      // The paper's Table 1 puts the HAT CM at -0.0355 m (beyond the proximal end), and a foot
+      // given by joint centres may have its CM at the ankle (0).
+      opt("com_from_proximal_m", &p.com_from_proximal_m, Bound::kAny);
+      opt("inertia_kgm2", &p.inertia_kgm2, Bound::kNonNegative);
       s.segments[name] = p;
     }
   }

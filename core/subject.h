@@ -20,7 +20,7 @@ struct SegmentParameters {
   std::string distal;    // landmark name at the distal end
   std::optional<double> length_m;
   std::optional<double> mass_kg;
-  std::optional<double> com_from_proximal_m;  // along proximal -> distal
+  std::optional<double> com_from_proximal_m;  // along proximal -> distal; may be <= 0
   std::optional<double> inertia_kgm2;         // about the CM, sagittal axis
 };
 

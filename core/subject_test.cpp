@@ -42,6 +42,12 @@ TEST(Subject, RoundTripWithSegments) {
   EXPECT_FALSE(r.height_m.has_value());
 }
 
+TEST(Subject, AcceptsCmAtOrBeyondTheProximalEnd) {
+  const Subject s = ReadSubjectYaml(Write("cm", "mass_kg: 56.7\nsegments:\n  hat: {proximal: trochanter, distal: shoulder, com_from_proximal_m: -0.0355}\n  foot: {proximal: malleolus, distal: metatarsal, com_from_proximal_m: 0}\n"));
+  EXPECT_DOUBLE_EQ(*s.segments.at("hat").com_from_proximal_m, -0.0355);
+  EXPECT_DOUBLE_EQ(*s.segments.at("foot").com_from_proximal_m, 0.0);
+}
+
 TEST(Subject, BadFieldsNameFileFieldAndValue) {
   EXPECT_THAT(ErrorOf(Write("neg", "mass_kg: -5\n")), HasSubstr("field 'mass_kg' = -5: must be > 0"));
   EXPECT_THAT(ErrorOf(Write("nan", "mass_kg: heavy\n")), HasSubstr("field 'mass_kg': 'heavy' is not a number"));
@@ -50,6 +56,8 @@ TEST(Subject, BadFieldsNameFileFieldAndValue) {
               HasSubstr("field 'segments.leg.mass_kg' = 0: must be > 0"));
   EXPECT_THAT(ErrorOf(Write("seg2", "mass_kg: 60\nsegments: {leg: {proximal: condyle}}\n")),
               HasSubstr("missing field 'segments.leg.distal'"));
+  EXPECT_THAT(ErrorOf(Write("seg3", "mass_kg: 60\nsegments: {foot: {proximal: ankle, distal: toe, inertia_kgm2: -1}}\n")),
+              HasSubstr("field 'segments.foot.inertia_kgm2' = -1: must be >= 0"));
   EXPECT_THAT(ErrorOf("/nonexistent/subject.yml"), HasSubstr("/nonexistent/subject.yml: cannot open file"));
 }
 
