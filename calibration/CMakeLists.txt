@@ -1,1 +1,5 @@
-sagitta_add_library(calibration SOURCES calibration_placeholder.cpp DEPS sagitta_core)
+sagitta_add_library(calibration
+  SOURCES camera_model.cpp
+  DEPS sagitta_core opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio opencv_calib3d)
+
+sagitta_add_test(calibration camera_model SOURCES camera_model_test.cpp DEPS sagitta_calibration)

@@ -1,0 +1,238 @@
+#include "calibration/camera_model.h"
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include <Eigen/Geometry>
+#include <opencv2/calib3d.hpp>
+
+#include "core/error.h"
+#include "core/io.h"
+
+namespace sagitta {
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+bool IsFinite(const Eigen::Vector2d& p) { return std::isfinite(p.x()) && std::isfinite(p.y()); }
+
+bool ValidDistortionCount(size_t n) {
+  return n == 0 || n == 4 || n == 5 || n == 8 || n == 12 || n == 14;
+}
+
+// Collects the finite points (their indices in `index`) so OpenCV never sees a NaN: its
+// iterative undistortion would spread it, and projectPoints asserts on nothing but returns junk.
+std::vector<cv::Point2d> FinitePoints(std::span<const Eigen::Vector2d> pts, std::vector<size_t>* index) {
+  std::vector<cv::Point2d> out;
+  out.reserve(pts.size());
+  index->clear();
+  for (size_t i = 0; i < pts.size(); ++i) {
+    if (IsFinite(pts[i])) {
+      out.emplace_back(pts[i].x(), pts[i].y());
+      index->push_back(i);
+    }
+  }
+  return out;
+}
+
+cv::Mat DistortionMat(const CameraModel& model) {
+  if (model.distortion.empty()) return cv::Mat::zeros(5, 1, CV_64F);
+  return cv::Mat(model.distortion, /*copyData=*/true).reshape(1, static_cast<int>(model.distortion.size()));
+}
+
+void RequirePlane(const CameraModel& model, const char* what) {
+  if (!model.has_plane) {
+    throw InputError(Cat(what, ": the calibration has no walking-plane homography (run 'sagitta "
+                               "calibrate' with --plane or --plane-points)"));
+  }
+}
+
+double ReadFiniteReal(const cv::FileNode& node, const fs::path& path, const char* key) {
+  if (node.empty() || (!node.isReal() && !node.isInt())) {
+    throw InputError(Cat(path.string(), ": key '", key, "' is missing or not a number"));
+  }
+  const double v = static_cast<double>(node);
+  if (!std::isfinite(v)) throw InputError(Cat(path.string(), ": key '", key, "' is not finite"));
+  return v;
+}
+
+cv::Mat ReadMatrix(const cv::FileStorage& fsr, const fs::path& path, const char* key) {
+  const cv::FileNode node = fsr[key];
+  if (node.empty()) throw InputError(Cat(path.string(), ": key '", key, "' is missing"));
+  cv::Mat m;
+  try {
+    node >> m;
+  } catch (const cv::Exception&) {
+    throw InputError(Cat(path.string(), ": key '", key, "' is not an OpenCV matrix"));
+  }
+  if (m.empty()) throw InputError(Cat(path.string(), ": key '", key, "' is not an OpenCV matrix"));
+  m.convertTo(m, CV_64F);
+  for (int r = 0; r < m.rows; ++r) {
+    for (int c = 0; c < m.cols; ++c) {
+      if (!std::isfinite(m.at<double>(r, c))) {
+        throw InputError(Cat(path.string(), ": key '", key, "' has a non-finite entry at (", r, ",", c, ")"));
+      }
+    }
+  }
+  return m;
+}
+
+}  // namespace
+
+CameraModel ReadCalibrationFile(const fs::path& path) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) throw InputError(Cat(path.string(), ": cannot open calibration file"));
+  cv::FileStorage fsr;
+  try {
+    fsr.open(path.string(), cv::FileStorage::READ);
+  } catch (const cv::Exception&) {
+    throw InputError(Cat(path.string(), ": not an OpenCV FileStorage (YAML/XML/JSON) file"));
+  }
+  if (!fsr.isOpened()) throw InputError(Cat(path.string(), ": not an OpenCV FileStorage (YAML/XML/JSON) file"));
+
+  CameraModel model;
+  const double w = ReadFiniteReal(fsr["image_width"], path, "image_width");
+  const double h = ReadFiniteReal(fsr["image_height"], path, "image_height");
+  if (w < 1 || h < 1 || w != std::floor(w) || h != std::floor(h)) {
+    throw InputError(Cat(path.string(), ": key 'image_width'/'image_height' = ", w, "x", h,
+                         ": must be positive integers"));
+  }
+  model.image_width = static_cast<int>(w);
+  model.image_height = static_cast<int>(h);
+
+  const cv::Mat k = ReadMatrix(fsr, path, "camera_matrix");
+  if (k.rows != 3 || k.cols != 3) {
+    throw InputError(Cat(path.string(), ": key 'camera_matrix' is ", k.rows, "x", k.cols, ", expected 3x3"));
+  }
+  model.camera_matrix = cv::Matx33d(k);
+  if (!(model.camera_matrix(0, 0) > 0) || !(model.camera_matrix(1, 1) > 0) ||
+      model.camera_matrix(1, 0) != 0 || model.camera_matrix(2, 0) != 0 ||
+      model.camera_matrix(2, 1) != 0 || model.camera_matrix(2, 2) != 1) {
+    throw InputError(Cat(path.string(), ": key 'camera_matrix' is not [fx s cx; 0 fy cy; 0 0 1] with fx, fy > 0"));
+  }
+
+  const cv::Mat d = ReadMatrix(fsr, path, "distortion_coefficients");
+  if ((d.rows != 1 && d.cols != 1) || !ValidDistortionCount(d.total())) {
+    throw InputError(Cat(path.string(), ": key 'distortion_coefficients' has ", d.rows, "x", d.cols,
+                         " values, expected a vector of 4, 5, 8, 12 or 14"));
+  }
+  model.distortion.assign(d.begin<double>(), d.end<double>());
+
+  if (!fsr["homography"].empty()) {
+    const cv::Mat hm = ReadMatrix(fsr, path, "homography");
+    if (hm.rows != 3 || hm.cols != 3) {
+      throw InputError(Cat(path.string(), ": key 'homography' is ", hm.rows, "x", hm.cols, ", expected 3x3"));
+    }
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) model.lab_from_undistorted_px(r, c) = hm.at<double>(r, c);
+    }
+    if (!(std::abs(model.lab_from_undistorted_px.determinant()) > 0)) {
+      throw InputError(Cat(path.string(), ": key 'homography' is singular"));
+    }
+    model.has_plane = true;
+  }
+  return model;
+}
+
+void WriteCalibrationFile(const fs::path& path, const CameraModel& model,
+                          const std::function<void(cv::FileStorage&)>& write_extra) {
+  SAGITTA_CHECK(model.image_width > 0 && model.image_height > 0);
+  SAGITTA_CHECK(ValidDistortionCount(model.distortion.size()), "n=", model.distortion.size());
+  cv::FileStorage out(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+  out << "image_width" << model.image_width;
+  out << "image_height" << model.image_height;
+  out << "camera_matrix" << cv::Mat(model.camera_matrix);
+  out << "distortion_coefficients" << DistortionMat(model);
+  if (model.has_plane) {
+    cv::Mat h(3, 3, CV_64F);
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) h.at<double>(r, c) = model.lab_from_undistorted_px(r, c);
+    }
+    out << "homography" << h;
+    out << "world_frame"
+        << "lab frame, metres: walking plane z = 0; x along the walkway to the image's right; "
+           "y up, ground y = 0; z toward the camera. homography maps homogeneous undistorted "
+           "pixels (cv::undistortPoints with P = camera_matrix) to (x, y, 1) on z = 0.";
+  } else {
+    out << "world_frame" << "none: intrinsics only (no walking-plane homography)";
+  }
+  if (write_extra) write_extra(out);
+  AtomicWriteFile(path, out.releaseAndGetString());
+}
+
+std::vector<Eigen::Vector2d> UndistortPixels(const CameraModel& model,
+                                             std::span<const Eigen::Vector2d> raw_px) {
+  std::vector<Eigen::Vector2d> out(raw_px.size(), Eigen::Vector2d(kNaN, kNaN));
+  std::vector<size_t> index;
+  const std::vector<cv::Point2d> src = FinitePoints(raw_px, &index);
+  if (src.empty()) return out;
+  std::vector<cv::Point2d> dst;
+  // The default cv::undistortPoints stops after 5 fixed-point iterations, which leaves tenths
+  // of a pixel near the corners of a strongly distorted (action-camera) lens; iterate to 1e-6 px.
+  cv::undistortPoints(src, dst, cv::Mat(model.camera_matrix), DistortionMat(model), cv::noArray(),
+                      cv::Mat(model.camera_matrix),
+                      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 200, 1e-6));
+  for (size_t i = 0; i < index.size(); ++i) {
+    if (std::isfinite(dst[i].x) && std::isfinite(dst[i].y)) out[index[i]] = {dst[i].x, dst[i].y};
+  }
+  return out;
+}
+
+std::vector<Eigen::Vector2d> DistortPixels(const CameraModel& model,
+                                           std::span<const Eigen::Vector2d> undistorted_px) {
+  std::vector<Eigen::Vector2d> out(undistorted_px.size(), Eigen::Vector2d(kNaN, kNaN));
+  std::vector<size_t> index;
+  const std::vector<cv::Point2d> src = FinitePoints(undistorted_px, &index);
+  if (src.empty()) return out;
+  // Back to normalised rays (z = 1) and through cv::projectPoints, so every distortion model
+  // OpenCV knows is applied exactly as calibrateCamera estimated it.
+  const cv::Matx33d k_inv = model.camera_matrix.inv();
+  std::vector<cv::Point3d> rays;
+  rays.reserve(src.size());
+  for (const cv::Point2d& p : src) {
+    const cv::Vec3d r = k_inv * cv::Vec3d(p.x, p.y, 1.0);
+    rays.emplace_back(r[0] / r[2], r[1] / r[2], 1.0);
+  }
+  std::vector<cv::Point2d> dst;
+  cv::projectPoints(rays, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), cv::Mat(model.camera_matrix),
+                    DistortionMat(model), dst);
+  for (size_t i = 0; i < index.size(); ++i) out[index[i]] = {dst[i].x, dst[i].y};
+  return out;
+}
+
+std::vector<Eigen::Vector2d> PixelToLab(const CameraModel& model, std::span<const Eigen::Vector2d> raw_px) {
+  RequirePlane(model, "PixelToLab");
+  std::vector<Eigen::Vector2d> out = UndistortPixels(model, raw_px);
+  const Eigen::Matrix3d& h = model.lab_from_undistorted_px;
+  // The homography's overall sign is arbitrary; points on the same side of the plane's horizon
+  // as the principal point (always on the plane for a camera filming the walkway) are in front.
+  const Eigen::Vector3d pp(model.camera_matrix(0, 2), model.camera_matrix(1, 2), 1.0);
+  const double w_ref = (h * pp).z();
+  for (Eigen::Vector2d& p : out) {
+    if (!IsFinite(p)) continue;
+    const Eigen::Vector3d q = h * p.homogeneous();
+    if (!(q.z() * w_ref > 0)) {
+      p = {kNaN, kNaN};
+    } else {
+      p = q.hnormalized();
+    }
+  }
+  return out;
+}
+
+std::vector<Eigen::Vector2d> LabToPixel(const CameraModel& model, std::span<const Eigen::Vector2d> lab_m) {
+  RequirePlane(model, "LabToPixel");
+  const Eigen::Matrix3d h_inv = model.lab_from_undistorted_px.inverse();
+  std::vector<Eigen::Vector2d> undist(lab_m.size(), Eigen::Vector2d(kNaN, kNaN));
+  for (size_t i = 0; i < lab_m.size(); ++i) {
+    if (!IsFinite(lab_m[i])) continue;
+    const Eigen::Vector3d q = h_inv * lab_m[i].homogeneous();
+    if (q.z() != 0) undist[i] = q.hnormalized();
+  }
+  return DistortPixels(model, undist);
+}
+
+}  // namespace sagitta
