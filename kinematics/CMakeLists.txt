@@ -1,1 +1,19 @@
-sagitta_add_library(kinematics SOURCES kinematics_placeholder.cpp DEPS sagitta_core)
+# Kinematics stage (issue 5): filtering, residual analysis, splines, anthropometry, the kinematics
+# pipeline and its files; the biomodel, Ceres consistent fit and the paper's Newton-Raphson
+# baseline (written by the consistent-fit helper) are compiled in as their files land.
+set(kinematics_sources butterworth.cpp spline.cpp)
+set(kinematics_fit_sources biomodel.cpp consistent_fit.cpp newton_raphson_projection.cpp)
+foreach(src ${kinematics_fit_sources})
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${src})
+    list(APPEND kinematics_sources ${src})
+  endif()
+endforeach()
+sagitta_add_library(kinematics SOURCES ${kinematics_sources} DEPS sagitta_core Eigen3::Eigen Ceres::ceres)
+
+sagitta_add_test(kinematics butterworth SOURCES butterworth_test.cpp DEPS sagitta_kinematics)
+sagitta_add_test(kinematics spline SOURCES spline_test.cpp DEPS sagitta_kinematics)
+foreach(name biomodel consistent_fit newton_raphson_projection)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${name}_test.cpp)
+    sagitta_add_test(kinematics ${name} SOURCES ${name}_test.cpp DEPS sagitta_kinematics)
+  endif()
+endforeach()
