@@ -1,0 +1,185 @@
+// The kinematics stage (issue 5): landmark trajectories in lab metres -> walking frame, zero-lag
+// Butterworth filtering (per-coordinate cut-off from residual analysis or given), optional
+// kinematically consistent fit (kinematics/consistent_fit.h), cubic splines with analytic
+// derivatives, segment models (Winter's table or the subject file), segment angles / angular
+// velocities / accelerations and CM position / velocity / acceleration, joint angles, gait events
+// and cycle-normalised curves. Files: WriteKinematicsDir / ReadKinematicsDir (docs/kinematics.md).
+//
+// Frames and units: walking frame of docs/conventions.md (x in the walking direction, y up,
+// metres); time in seconds as in the input; angles in radians in memory (degrees in files),
+// counter-clockwise from +x, Winter's definitions:
+//   hat   along trochanter -> shoulder      thigh along condyle -> trochanter
+//   leg   along malleolus -> condyle        foot  along heel -> metatarsal
+//   hip flexion = thigh - hat, knee flexion = thigh - leg, ankle dorsiflexion = foot - leg + 90 deg.
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "core/landmark_table.h"
+#include "core/subject.h"
+#include "core/time_series.h"
+#include "kinematics/anthropometry.h"
+#include "kinematics/butterworth.h"
+#include "kinematics/spline.h"
+
+namespace sagitta {
+
+// ------------------------------------------------------------------------------------------------
+// Options
+
+struct KinematicsOptions {
+  // Butterworth cut-off for every coordinate, Hz; 0 = per coordinate from residual analysis.
+  double cutoff_hz = 0.0;
+  // Residual analysis candidates and filter (padding, minimum run length) used for every coordinate.
+  ResidualAnalysisOptions residual;
+  // Residual-analysis cut-offs are clamped to [min_cutoff_hz, max_cutoff_hz] (gait: 2-8 Hz is the
+  // physiological range; the clamp is reported in kinematics.json).
+  double min_cutoff_hz = 2.0;
+  double max_cutoff_hz = 8.0;
+  // Filter settings (its cutoff_hz is replaced per coordinate).
+  ButterworthOptions filter;
+  // Time column: if every t_i lies within uniform_time_tolerance * dt of the uniform grid
+  // t_0 + i dt (dt = (t_last - t_0) / (n - 1)), the grid is used for filtering and derivatives
+  // (e.g. Winter's times are rounded to ms); otherwise InputError (sampling must be uniform).
+  double uniform_time_tolerance = 0.1;
+  // Spline end conditions for derivatives.
+  SplineBoundary spline_boundary = SplineBoundary::kNotAKnot;
+  // Anthropometric fractions for segments the subject file does not define.
+  AnthropometricTable anthropometry = AnthropometricTable::kWinter2009;
+  // Walking direction: "auto" (from the trochanter's mean x velocity), "left_to_right",
+  // "right_to_left".
+  std::string walking_direction = "auto";
+  // Kinematically consistent fit after filtering (needs all six near-side landmarks and the
+  // consistent-fit module); when false or not possible the filtered markers are used (reported).
+  bool consistent_fit = true;
+  // Gait events from kinematics: vertical force threshold for events from forces, N.
+  double force_threshold_n = 20.0;
+  // Cycle normalisation: points per cycle (0..100 %).
+  int cycle_points = 101;
+
+  void Check() const;
+};
+
+// ------------------------------------------------------------------------------------------------
+// Result
+
+// One rigid segment of the model. Angles use the axis of the header comment (fixed per segment
+// name); the CM lies on the line proximal -> distal at com_from_proximal_m (negative = beyond the
+// proximal end), i.e. at the fraction com_from_proximal_m / length_m of the per-frame vector.
+struct SegmentModel {
+  std::string name;          // hat, thigh, leg, foot (far_thigh, far_leg, far_foot)
+  std::string proximal;      // landmark at the proximal end of the CM line
+  std::string distal;        // landmark at the distal end of the CM line
+  std::string axis_from;     // landmark the angle axis starts at (e.g. condyle for the thigh)
+  std::string axis_to;       // landmark it points to (e.g. trochanter)
+  double length_m = 0.0;     // proximal -> distal (fitted, or median of the data, or subject file)
+  double mass_kg = 0.0;
+  double com_from_proximal_m = 0.0;
+  double inertia_kgm2 = 0.0;  // about the CM
+  std::string source;        // "subject" or "winter2009" / "winter_appendix_a" (per value if mixed:
+                             // e.g. "subject(mass_kg,length_m)+winter2009")
+};
+
+// Per-frame kinematics of one segment (same rows as KinematicsResult::time_s; NaN where the
+// segment's landmarks are missing).
+struct SegmentKinematics {
+  std::vector<double> angle_rad;     // unwrapped (continuous) angle of the axis
+  std::vector<double> omega_radps;   // d angle / dt
+  std::vector<double> alpha_radps2;  // d^2 angle / dt^2
+  std::vector<Eigen::Vector2d> com_m, com_v_mps, com_a_mps2;
+};
+
+struct CoordinateFilterInfo {
+  std::string column;          // e.g. "heel_y_m"
+  double cutoff_hz = 0.0;      // used
+  double residual_cutoff_hz = 0.0;  // residual analysis' choice before clamping (0 if not run)
+  bool clamped = false;        // residual analysis' choice was outside [min, max] or clamped
+  ResidualAnalysisResult residual;  // empty when the cut-off was given
+  int short_runs = 0;          // runs too short to filter (set to NaN)
+};
+
+struct GaitEvent {
+  std::string type;    // "heel_strike" | "toe_off"
+  std::string side;    // "near" | "far"
+  std::string source;  // "kinematics" | "forces"
+  double time_s = 0.0;
+  long long frame = 0;  // nearest input frame
+};
+
+struct MissingSegment {
+  std::string name;    // e.g. "hat"
+  std::string reason;  // e.g. "landmark 'shoulder' not in the input"
+};
+
+struct KinematicsResult {
+  std::vector<long long> frame;
+  std::vector<double> time_s;           // the input's own times
+  double sample_rate_hz = 0.0;
+  std::string walking_direction;        // "left_to_right" | "right_to_left"
+  // Walking frame, metres, filtered (and consistent when consistent_fitted); NaN where missing.
+  LandmarkTable landmarks_m;
+  bool consistent_fitted = false;
+  std::string consistent_fit_note;      // why not, or the fit summary
+  double fit_residual_rms_m = 0.0;      // consistent fit: RMS marker residual (0 if not fitted)
+  std::map<std::string, double> fitted_lengths_m;  // consistent fit's segment constants
+  std::vector<CoordinateFilterInfo> filters;       // one per landmark coordinate present
+  std::map<std::string, SegmentModel> model;       // segments computed
+  std::map<std::string, SegmentKinematics> segments;  // same keys as model
+  std::vector<MissingSegment> missing;             // segments not computed, with why
+  // Joint angles (rad; NaN where a segment is missing), keys hip_flexion, knee_flexion,
+  // ankle_dorsiflexion (far_* for the far leg).
+  std::map<std::string, std::vector<double>> joint_angles_rad;
+  std::vector<GaitEvent> events;
+  // Cycle-normalised curves, one per near heel strike -> next near heel strike: percent 0..100
+  // and per curve name (joint angles and segment angles, degrees).
+  struct Cycle {
+    double start_s = 0.0, end_s = 0.0;
+    std::vector<double> percent;
+    std::map<std::string, std::vector<double>> curves_deg;
+  };
+  std::vector<Cycle> cycles;
+};
+
+// ------------------------------------------------------------------------------------------------
+// Pipeline
+
+// `input_m_lab`: landmarks in lab metres (unit "m"); `forces` (optional, lab frame, the forces.csv
+// contract) only for gait events. InputError for bad input (unit, sampling, subject segments that
+// name unknown landmarks); segments whose landmarks are absent are reported in `missing`.
+KinematicsResult ComputeKinematics(const LandmarkTable& input_m_lab, const Subject& subject,
+                                   const KinematicsOptions& options,
+                                   const TimeSeries* forces = nullptr);
+
+// ------------------------------------------------------------------------------------------------
+// Input helpers
+
+// A column map for landmark files with other marker names / units, e.g. Winter's Table A.1:
+//   "ribcage=shoulder,hip=trochanter,knee=condyle,ankle=malleolus,met5=metatarsal"
+// Columns <src>_x_<unit>, <src>_y_<unit> become <dst>_x_<unit'>, <dst>_y_<unit'>; units cm and mm
+// are converted to m. Columns of unmapped, non-canonical markers (e.g. fibula, toe) are ignored.
+struct ColumnMap {
+  std::map<std::string, std::string> rename;  // source marker -> canonical landmark
+  // Parses the spec above; InputError naming the entry for an unknown landmark or a bad entry.
+  static ColumnMap Parse(const std::string& spec);
+};
+
+// Reads a landmark CSV (frame,time_s,<marker>_x_<unit>,...) applying `map` (empty = none).
+// Units px, m, cm, mm. InputError naming the file otherwise.
+LandmarkTable ReadLandmarksMapped(const std::filesystem::path& path, const ColumnMap& map);
+
+// ------------------------------------------------------------------------------------------------
+// Files (docs/kinematics.md): landmarks_m.csv, segments.csv, angles.csv, events.csv, cycles.csv,
+// residuals.csv, kinematics.json.
+void WriteKinematicsDir(const std::filesystem::path& dir, const KinematicsResult& result);
+// Reads a directory written by WriteKinematicsDir back (model, landmarks, segments, angles,
+// events, walking direction; residual curves and cycles are not read back). InputError naming the
+// file for a missing or malformed file.
+KinematicsResult ReadKinematicsDir(const std::filesystem::path& dir);
+
+}  // namespace sagitta
