@@ -1,5 +1,6 @@
 sagitta_add_library(calibration
-  SOURCES camera_model.cpp
+  SOURCES camera_model.cpp board.cpp intrinsics.cpp plane.cpp
   DEPS sagitta_core opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio opencv_calib3d)
 
 sagitta_add_test(calibration camera_model SOURCES camera_model_test.cpp DEPS sagitta_calibration)
+sagitta_add_test(calibration intrinsics SOURCES intrinsics_test.cpp DEPS sagitta_calibration)
