@@ -1,0 +1,69 @@
+// Marker blobs in an image region: bright (white / retro-reflective) or coloured (HSV range)
+// spots with an intensity-weighted sub-pixel centroid and shape / contrast measures.
+//
+// Pixel coordinates follow docs/conventions.md: origin top-left, pixel centres at integers.
+// Detection is threshold + cv::findContours (cheap; see PERFORMANCE_NOTES: connected
+// components are the slow alternative). For each blob the centroid is then refined on its own
+// small window: background b = median of the window border, peak p, level T = b + 0.25 (p - b),
+// and the centroid is the mean of the pixel centres inside the blob's contour at T weighted by
+// (I - T). For a blob whose intensity profile is symmetric about its centre (a blurred disc) the
+// weights are symmetric too, so the estimate is unbiased whatever T is.
+#pragma once
+
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace sagitta {
+
+enum class MarkerKind { kWhite, kColor };
+
+struct BlobDetectorOptions {
+  MarkerKind marker = MarkerKind::kWhite;
+  // White markers: grey level (0..255) a marker's pixels must exceed to be detected.
+  double threshold = 160.0;
+  // Coloured markers: OpenCV HSV range (H 0..180, S and V 0..255); H low > H high wraps round
+  // red. The centroid weights are the V channel inside the in-range region.
+  cv::Vec3b hsv_low{35, 80, 80};
+  cv::Vec3b hsv_high{85, 255, 255};
+  // Accepted blob area at the detection threshold, px^2.
+  double min_area_px = 5.0;
+  double max_area_px = 3000.0;
+  // Minimum circularity in [0, 1] (1 = disc; a floor stripe or a partial blob scores low).
+  double min_circularity = 0.55;
+  // Minimum contrast: peak minus local background, grey levels.
+  double min_contrast = 40.0;
+  void Check() const;
+};
+
+struct Blob {
+  cv::Point2d center;         // intensity-weighted centroid, px (full-image coordinates)
+  double area_px = 0.0;       // pixels inside the contour at the refinement level
+  double radius_px = 0.0;     // sqrt(area / pi)
+  double circularity = 0.0;   // minor/major axis ratio x fill ratio of the moment ellipse, 0..1
+  double contrast = 0.0;      // peak - background, grey levels
+  double score = 0.0;         // circularity x min(1, contrast / 100), 0..1
+  bool touches_roi_border = false;  // the blob may extend beyond the searched region
+};
+
+class BlobDetector {
+ public:
+  explicit BlobDetector(const BlobDetectorOptions& options);
+
+  // Appends the blobs found in `roi` of `bgr` (CV_8UC3) to `out`. `roi` is clipped to the image.
+  // Buffers are reused between calls, so one detector per thread.
+  void Detect(const cv::Mat& bgr, cv::Rect roi, std::vector<Blob>* out);
+
+  const BlobDetectorOptions& options() const { return options_; }
+
+ private:
+  // Converts `roi` of `bgr` into the single-channel "marker-ness" image `dst`.
+  void ToIntensity(const cv::Mat& bgr, cv::Rect roi, cv::Mat* dst);
+  bool Refine(const cv::Mat& intensity, cv::Point offset, const cv::Rect& bbox, Blob* blob);
+
+  BlobDetectorOptions options_;
+  cv::Mat intensity_, binary_, hsv_, mask_, local_bin_;
+  std::vector<std::vector<cv::Point>> contours_, local_contours_;
+};
+
+}  // namespace sagitta

@@ -1,0 +1,106 @@
+#include "tracker/blob_detector.h"
+
+#include <random>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include "core/error.h"
+#include "tracker/test_clip.h"
+
+namespace sagitta {
+namespace {
+
+// Discs at random sub-pixel centres on a textured background with sensor noise: the weighted
+// centroid must find the rendered centre (ground truth) to well under the tracker's 0.3 px bar.
+TEST(BlobDetector, SubpixelCentroidOfRenderedDiscs) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0, 1);
+  BlobDetector det(BlobDetectorOptions{});
+  double sum2 = 0, worst = 0;
+  int n = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    cv::Mat1f img = testclip::Background({320, 240}, trial + 1);
+    std::vector<cv::Point2d> truth;
+    for (int k = 0; k < 4; ++k) {
+      const cv::Point2d c(40 + 70 * k + 10 * u(rng), 60 + 120 * u(rng));
+      const double r = 2.5 + 4.5 * u(rng);
+      testclip::AddDisc(img, c, r, 200 + 50 * u(rng));
+      truth.push_back(c);
+    }
+    const cv::Mat3b frame = testclip::ToFrame(img, 2.0, rng);
+    std::vector<Blob> blobs;
+    det.Detect(frame, cv::Rect(0, 0, frame.cols, frame.rows), &blobs);
+    ASSERT_EQ(blobs.size(), truth.size()) << "trial " << trial;
+    for (const cv::Point2d& c : truth) {
+      double best = 1e9;
+      for (const Blob& b : blobs) best = std::min(best, cv::norm(b.center - c));
+      sum2 += best * best;
+      worst = std::max(worst, best);
+      ++n;
+    }
+  }
+  const double rms = std::sqrt(sum2 / n);
+  EXPECT_LT(rms, 0.1) << "px";
+  EXPECT_LT(worst, 0.3) << "px";
+}
+
+TEST(BlobDetector, WindowGivesSameCentroidAsFullFrame) {
+  std::mt19937 rng(3);
+  cv::Mat1f img = testclip::Background({200, 200}, 5);
+  testclip::AddDisc(img, {100.37, 80.81}, 4.0, 230);
+  const cv::Mat3b frame = testclip::ToFrame(img, 1.0, rng);
+  BlobDetector det(BlobDetectorOptions{});
+  std::vector<Blob> full, win;
+  det.Detect(frame, cv::Rect(0, 0, 200, 200), &full);
+  det.Detect(frame, cv::Rect(80, 60, 41, 41), &win);
+  ASSERT_EQ(full.size(), 1u);
+  ASSERT_EQ(win.size(), 1u);
+  EXPECT_NEAR(full[0].center.x, win[0].center.x, 1e-9);
+  EXPECT_NEAR(full[0].center.y, win[0].center.y, 1e-9);
+  EXPECT_FALSE(win[0].touches_roi_border);
+}
+
+// A floor stripe and a half-hidden disc are not accepted as round markers.
+TEST(BlobDetector, RejectsStripeAndHalfDisc) {
+  std::mt19937 rng(4);
+  cv::Mat1f img = testclip::Background({300, 200}, 9);
+  cv::rectangle(img, cv::Rect(10, 170, 280, 6), 230, cv::FILLED);
+  testclip::AddDisc(img, {150, 80}, 6.0, 230);
+  cv::rectangle(img, cv::Rect(150, 60, 20, 40), 60, cv::FILLED);  // hides the right half
+  testclip::AddDisc(img, {60, 60}, 5.0, 230);                    // an intact one
+  const cv::Mat3b frame = testclip::ToFrame(img, 1.0, rng);
+  BlobDetector det(BlobDetectorOptions{});
+  std::vector<Blob> blobs;
+  det.Detect(frame, cv::Rect(0, 0, 300, 200), &blobs);
+  ASSERT_EQ(blobs.size(), 1u);
+  EXPECT_NEAR(blobs[0].center.x, 60, 0.2);
+  EXPECT_GT(blobs[0].circularity, 0.85);
+}
+
+TEST(BlobDetector, ColourMarkersByHsvRange) {
+  cv::Mat3b img(120, 160, cv::Vec3b(60, 50, 40));
+  cv::circle(img, {50, 60}, 6, cv::Scalar(40, 200, 40), cv::FILLED, cv::LINE_8);   // green
+  cv::circle(img, {110, 60}, 6, cv::Scalar(240, 240, 240), cv::FILLED, cv::LINE_8);  // white
+  BlobDetectorOptions o;
+  o.marker = MarkerKind::kColor;
+  BlobDetector det(o);
+  std::vector<Blob> blobs;
+  det.Detect(img, cv::Rect(0, 0, 160, 120), &blobs);
+  ASSERT_EQ(blobs.size(), 1u);
+  // A filled integer circle is symmetric about its centre pixel.
+  EXPECT_NEAR(blobs[0].center.x, 50, 1e-6);
+  EXPECT_NEAR(blobs[0].center.y, 60, 1e-6);
+}
+
+TEST(BlobDetector, OptionsAreChecked) {
+  BlobDetectorOptions o;
+  o.threshold = 300;
+  EXPECT_THROW(BlobDetector{o}, InputError);
+  o = {};
+  o.max_area_px = 1;
+  EXPECT_THROW(BlobDetector{o}, InputError);
+}
+
+}  // namespace
+}  // namespace sagitta

@@ -1,0 +1,127 @@
+// `sagitta track`: the six near-side landmarks of a side-view gait clip, detected, labelled and
+// tracked automatically, with per-frame status and confidence (docs/tracker.md).
+//
+// Pipeline: frames chosen by timestamp (video_frames.h) -> marker blobs (blob_detector.h) ->
+// static background blobs rejected (they do not move with the body) -> labelling in the first
+// frames where all six are visible (or from a user's one-frame CSV) -> per-marker constant-
+// velocity Kalman prediction and a gated global (Hungarian) assignment each frame, checked
+// against the body model (near-constant segment lengths, joint order down the leg) -> gaps up to
+// max_gap_frames filled by a cubic fit and flagged `filled`; longer gaps stay `lost` (missing).
+// Pixel coordinates are in the distorted image (docs/conventions.md).
+#pragma once
+
+#include <array>
+#include <limits>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "core/landmarks.h"
+#include "tracker/blob_detector.h"
+#include "tracker/video_frames.h"
+
+namespace sagitta {
+
+struct TrackOptions {
+  FrameSamplingOptions sampling;  // 25 Hz by default, or native
+  BlobDetectorOptions detector;   // white markers by default
+  // Optional landmark CSV (docs/formats.md contract, unit px) with ONE row: approximate positions
+  // of all six landmarks in the frame given by its `frame` column. Overrides automatic labelling.
+  std::filesystem::path labels_csv;
+  // A user label takes the nearest blob within this distance, px.
+  double label_radius_px = 30.0;
+  // Gaps of up to this many consecutive output frames are filled (status `filled`); longer gaps
+  // stay missing (status `lost`).
+  int max_gap_frames = 6;
+  // Static-background test: a blob that stays within static_radius_px in at least
+  // static_fraction of the frames of the first >= static_window_s seconds is background.
+  double static_window_s = 1.0;
+  double static_radius_px = 1.5;
+  double static_fraction = 0.9;
+  // Automatic labelling gives up (ProcessingError) after this much clip time.
+  double max_acquire_s = 8.0;
+  // Segment lengths may deviate from their reference by this fraction (+ 3 px) before an
+  // assignment is rejected (skin markers move over the bone by a few percent).
+  double length_tolerance = 0.15;
+  // A blob smaller than this fraction of the marker's reference area is a partly hidden
+  // marker: its centroid is biased, so it is not reported `tracked`.
+  double min_area_ratio = 0.6;
+  // Kalman process noise: white acceleration of this size at the foot, m/s^2, converted to px
+  // with the leg length seen at labelling (~0.85 m); shoulder and trochanter use 0.3 of it.
+  double accel_mps2 = 40.0;
+  // Gate on the squared Mahalanobis distance of a candidate from a prediction (2 dof).
+  double gate_chi2 = 16.0;
+  // Tracked positions below this confidence are flagged for review.
+  double low_confidence = 0.5;
+  // When > 0, the video must have this size (from a calibration file), else InputError.
+  cv::Size expected_image_size{0, 0};
+  void Check() const;
+};
+
+enum class MarkerStatus { kTracked, kFilled, kLost };
+const char* MarkerStatusName(MarkerStatus s);
+
+struct TrackedPoint {
+  cv::Point2d p{std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
+  MarkerStatus status = MarkerStatus::kLost;
+  double confidence = 0.0;  // 0..1; 0 when lost
+};
+
+struct TrackedFrame {
+  long long frame = 0;  // index of the decoded video frame (0-based)
+  double time_s = 0.0;  // its timestamp, s from the first decoded frame
+  std::array<TrackedPoint, kNumLandmarks> points;
+  std::vector<std::string> flags;  // reasons for review, e.g. "filled:trochanter"
+};
+
+struct LandmarkSummary {
+  double tracked_fraction = 0.0, filled_fraction = 0.0, lost_fraction = 0.0;
+  double mean_confidence = 0.0;  // over tracked and filled frames
+};
+
+struct TrackResult {
+  std::filesystem::path video;
+  VideoInfo video_info;
+  FrameTimingStats timing;
+  double rate_hz = 0.0;
+  bool native_rate = false;
+  bool right_to_left = false;
+  std::string direction_evidence;  // how the direction was decided
+  long long label_frame = -1;      // frame where the labels were assigned
+  bool labels_from_user = false;
+  std::vector<cv::Point2d> static_blobs;  // rejected background blobs, px
+  // Reference lengths (px) of shoulder-trochanter, trochanter-condyle, condyle-malleolus,
+  // malleolus-heel, malleolus-metatarsal, heel-metatarsal at labelling.
+  std::array<double, 6> segment_length_px{};
+  double mean_marker_radius_px = 0.0;
+  long long full_frame_detections = 0;  // frames searched in full (acquisition + re-acquisition)
+  std::vector<TrackedFrame> frames;
+  std::array<LandmarkSummary, kNumLandmarks> summary;
+};
+
+// Tracks `video`. InputError for an unreadable file or bad option / labels file; ProcessingError
+// when the clip has no markers, fewer than six moving markers, or cannot be labelled.
+TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& options);
+
+// Writes DIR/landmarks_px.csv and DIR/track.json (atomically).
+void WriteTrackOutputs(const std::filesystem::path& dir, const TrackResult& result,
+                       const TrackOptions& options);
+
+struct OverlayOptions {
+  int every_n = 1;           // an overlay image every N-th output frame (0 = none)
+  bool video = true;         // DIR/overlay.mp4 with every output frame
+  bool contact_sheet = true; // DIR/flagged_NN.png with the frames flagged for review
+  int trail_frames = 12;     // length of each marker's trail
+  int jpeg_quality = 90;
+  void Check() const;
+};
+
+// Second decoding pass drawing labels, crosses, trails and the stick figure, coloured by status
+// (green tracked, yellow filled, red low confidence / lost) into DIR (created):
+// frame_<frame>_t<time>s.jpg, overlay.mp4, flagged_<NN>.png. Atomic writes.
+void WriteOverlays(const TrackResult& result, const TrackOptions& options,
+                   const OverlayOptions& overlay, const std::filesystem::path& dir);
+
+}  // namespace sagitta

@@ -1,0 +1,155 @@
+#include "tracker/video_frames.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.h"
+
+namespace sagitta {
+
+void FrameSamplingOptions::Check() const {
+  if (!native) {
+    SAGITTA_CHECK_OPTION(std::isfinite(rate_hz) && rate_hz > 0.0 && rate_hz <= 1000.0, "rate",
+                         rate_hz, "in (0, 1000] Hz or 'native'");
+  }
+}
+
+FrameSampler::FrameSampler(const std::filesystem::path& path, const FrameSamplingOptions& options)
+    : path_(path), options_(options) {
+  options_.Check();
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    throw InputError(Cat(path.string(), ": video file does not exist or is not a file"));
+  }
+  if (!cap_.open(path.string(), cv::CAP_FFMPEG) || !cap_.isOpened()) {
+    throw InputError(Cat(path.string(), ": cannot open as a video (FFmpeg could not read it)"));
+  }
+  info_.width = static_cast<int>(cap_.get(cv::CAP_PROP_FRAME_WIDTH));
+  info_.height = static_cast<int>(cap_.get(cv::CAP_PROP_FRAME_HEIGHT));
+  info_.nominal_fps = cap_.get(cv::CAP_PROP_FPS);
+  info_.nominal_frames = static_cast<long long>(cap_.get(cv::CAP_PROP_FRAME_COUNT));
+  info_.backend = cap_.getBackendName();
+  if (info_.width <= 0 || info_.height <= 0) {
+    throw InputError(Cat(path.string(), ": no video stream with a valid frame size"));
+  }
+  if (!(info_.nominal_fps > 0.0) || !std::isfinite(info_.nominal_fps)) {
+    throw InputError(Cat(path.string(), ": video stream reports no frame rate (fps = ",
+                         info_.nominal_fps, ")"));
+  }
+  period_s_ = 1.0 / info_.nominal_fps;
+  // The container's rate is an average that understates the nominal rate when frames are
+  // missing (25 fps with drops reads 23.75): a coarse check here, the exact one in Next() once
+  // the real frame interval is measured.
+  if (!options_.native && options_.rate_hz > info_.nominal_fps * 1.15 + 1e-9) {
+    throw InputError(Cat("option rate = ", options_.rate_hz, ": must be <= the frame rate of ",
+                         path.string(), " (", info_.nominal_fps, " fps), or 'native'"));
+  }
+}
+
+double FrameSampler::output_rate_hz() const {
+  if (!options_.native) return options_.rate_hz;
+  const double p = stats_.median_dt_s > 0 ? stats_.median_dt_s : period_s_;
+  return 1.0 / p;
+}
+
+bool FrameSampler::Next(cv::Mat& bgr, long long* frame_index, double* time_s) {
+  if (finished_) return false;
+  while (cap_.grab()) {
+    const long long index = next_index_++;
+    ++stats_.decoded;
+    double ms = cap_.get(cv::CAP_PROP_POS_MSEC);
+    double t;
+    if (!first_grabbed_) {
+      first_grabbed_ = true;
+      t0_ms_ = ms;
+      t = 0.0;
+    } else {
+      t = (ms - t0_ms_) * 1e-3;
+      // OpenCV 4.6 reports pts 0 for the frames drained from the decoder at the end of a clip
+      // with B-frames (measured: the last 2 frames of an x264 clip). A timestamp that falls back
+      // to the very start is that bug, not a real time: continue the clip's period and count it.
+      if (ms <= t0_ms_ && last_t_s_ > 0.0) {
+        t = last_t_s_ + period_s_;
+        ++stats_.timestamps_repaired;
+      }
+      const double dt = t - last_t_s_;
+      if (dt <= 0.25 * period_s_) {
+        ++stats_.duplicated;
+        continue;  // a duplicate never becomes a sample
+      }
+      dts_.push_back(dt);
+      // The container's rate is an average that drops and edits distort; once a few intervals
+      // are known, the selection window uses their median instead.
+      if (dts_.size() == 16) {
+        std::vector<double> v = dts_;
+        std::nth_element(v.begin(), v.begin() + 8, v.end());
+        // Mean of the intervals that are not drops: the nominal period also for a clip whose
+        // intervals alternate (variable frame rate).
+        double sum = 0;
+        int n = 0;
+        for (double d : dts_)
+          if (d <= 1.5 * v[8]) { sum += d; ++n; }
+        period_s_ = sum / n;
+        if (!options_.native && options_.rate_hz * period_s_ > 1.02) {
+          throw InputError(Cat("option rate = ", options_.rate_hz, ": must be <= the frame rate of ",
+                               path_.string(), " (", 1.0 / period_s_, " fps), or 'native'"));
+        }
+      }
+      if (dt > 1.5 * period_s_) stats_.dropped += std::lround(dt / period_s_) - 1;
+    }
+    last_t_s_ = t;
+
+    bool take = false;
+    if (options_.native) {
+      take = true;
+    } else {
+      const double r = options_.rate_hz;
+      // Skip targets whose window has already passed without a frame.
+      while (static_cast<double>(target_) / r + 0.5 * period_s_ <= t + 1e-9) {
+        ++target_;
+        ++stats_.missed_targets;
+      }
+      const double tk = static_cast<double>(target_) / r;
+      if (t >= tk - 0.5 * period_s_ - 1e-9) {
+        take = true;
+        ++target_;
+      }
+    }
+    if (!take) continue;
+    if (!cap_.retrieve(bgr)) {
+      throw ProcessingError(Cat(path_.string(), ": frame ", index, " could not be decoded"));
+    }
+    if (bgr.empty() || bgr.type() != CV_8UC3) {
+      throw ProcessingError(Cat(path_.string(), ": frame ", index, " decoded to an unexpected format"));
+    }
+    ++stats_.selected;
+    *frame_index = index;
+    *time_s = t;
+    return true;
+  }
+  finished_ = true;
+  // Targets after the last frame are not "missed": the clip simply ended.
+  FinishStats();
+  if (stats_.decoded == 0) {
+    throw InputError(Cat(path_.string(), ": no decodable video frame"));
+  }
+  return false;
+}
+
+void FrameSampler::FinishStats() {
+  if (dts_.empty()) return;
+  std::vector<double> v = dts_;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  stats_.median_dt_s = v[v.size() / 2];
+  stats_.min_dt_s = *std::min_element(dts_.begin(), dts_.end());
+  stats_.max_dt_s = *std::max_element(dts_.begin(), dts_.end());
+  // Variable frame rate: intervals that are neither ~P nor a whole multiple of it (a drop).
+  long long irregular = 0;
+  for (double dt : dts_) {
+    const double m = std::max(1.0, std::round(dt / stats_.median_dt_s));
+    if (std::abs(dt - m * stats_.median_dt_s) > 0.05 * stats_.median_dt_s) ++irregular;
+  }
+  stats_.variable_frame_rate = irregular > 0;
+}
+
+}  // namespace sagitta
