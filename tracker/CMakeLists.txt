@@ -7,4 +7,5 @@ sagitta_add_library(tracker
 
 sagitta_add_test(tracker unit
   SOURCES blob_detector_test.cpp hungarian_test.cpp marker_filter_test.cpp video_frames_test.cpp
+          tracker_test.cpp
   DEPS sagitta_tracker)

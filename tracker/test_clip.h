@@ -82,11 +82,11 @@ inline WalkerFrame WalkerAt(const WalkerOptions& o, double t) {
   const double x = o.size.width * (o.right_to_left ? 0.72 : 0.28) + dir * 110 * t;
   const double w = 2 * CV_PI / 1.1;
   const double hip = 0.35 * std::sin(w * t), knee = 0.35 + 0.3 * std::sin(w * t - 1.2);
-  const double thigh = 95, shank = 90;
+  const double thigh = 85, shank = 80;
   WalkerFrame f;
   f.t = t;
-  f.p[1] = {x, 150 + 3 * std::sin(2 * w * t)};
-  f.p[0] = f.p[1] + cv::Point2d(dir * 8, -95);
+  f.p[1] = {x, 110 + 3 * std::sin(2 * w * t)};
+  f.p[0] = f.p[1] + cv::Point2d(dir * 8, -70);
   f.p[2] = f.p[1] + cv::Point2d(dir * thigh * std::sin(hip), thigh * std::cos(hip));
   const double sh = hip - knee;
   f.p[3] = f.p[2] + cv::Point2d(dir * shank * std::sin(sh), shank * std::cos(sh));

@@ -1,0 +1,196 @@
+// End-to-end tracking on small rendered clips whose marker centres are known exactly
+// (tracker/test_clip.h). The synthetic walking clips of `sagitta synth` are used in
+// tracker_synth_test.cpp.
+#include "tracker/tracker.h"
+
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "core/csv.h"
+#include "core/error.h"
+#include "tracker/test_clip.h"
+
+namespace sagitta {
+namespace {
+namespace fs = std::filesystem;
+
+struct Scored {
+  double rms = 0, max = 0;
+  int visible = 0, tracked_visible = 0, hidden_tracked = 0, swaps = 0;
+  double fill_rms = 0;
+  int filled = 0;
+};
+
+Scored Score(const TrackResult& r, const std::vector<testclip::WalkerFrame>& truth, double fps) {
+  Scored s;
+  double sum2 = 0, fsum2 = 0;
+  for (const TrackedFrame& f : r.frames) {
+    const testclip::WalkerFrame& t = truth.at(f.frame);
+    EXPECT_NEAR(f.time_s, f.frame / fps, 1e-6);
+    for (int l = 0; l < kNumLandmarks; ++l) {
+      const TrackedPoint& p = f.points[l];
+      const bool hidden = l == 1 && t.trochanter_hidden;
+      const double e = cv::norm(p.p - t.p[l]);
+      if (p.status == MarkerStatus::kTracked) {
+        // A swap: the reported point is nearer another landmark's truth than its own.
+        for (int o = 0; o < kNumLandmarks; ++o)
+          if (o != l && cv::norm(p.p - t.p[o]) < e) ++s.swaps;
+      }
+      if (hidden) {
+        if (p.status == MarkerStatus::kTracked) ++s.hidden_tracked;
+        if (p.status == MarkerStatus::kFilled) { fsum2 += e * e; ++s.filled; }
+        continue;
+      }
+      ++s.visible;
+      if (p.status != MarkerStatus::kTracked) continue;
+      ++s.tracked_visible;
+      sum2 += e * e;
+      s.max = std::max(s.max, e);
+    }
+  }
+  s.rms = std::sqrt(sum2 / std::max(1, s.tracked_visible));
+  s.fill_rms = s.filled ? std::sqrt(fsum2 / s.filled) : 0;
+  return s;
+}
+
+class TrackerClip : public ::testing::TestWithParam<bool> {};
+
+TEST_P(TrackerClip, TracksRenderedWalkerAgainstTruth) {
+  testclip::WalkerOptions o;
+  o.right_to_left = GetParam();
+  o.hide_from_s = 1.2;
+  o.hide_to_s = 1.37;  // 5 frames at 25 fps
+  const fs::path clip = fs::path(::testing::TempDir()) / (o.right_to_left ? "walker_rtl.mp4" : "walker_ltr.mp4");
+  const auto truth = testclip::WriteWalkerClip(clip, o);
+  const TrackResult r = TrackVideo(clip, TrackOptions{});
+  ASSERT_EQ(r.frames.size(), truth.size());
+  EXPECT_EQ(r.right_to_left, o.right_to_left);
+  ASSERT_EQ(r.static_blobs.size(), 1u);  // the static disc (the stripe is not round)
+  EXPECT_NEAR(r.static_blobs[0].x, o.size.width * 0.5 + 0.3, 0.5);
+  const Scored s = Score(r, truth, o.fps);
+  EXPECT_EQ(s.swaps, 0);
+  EXPECT_EQ(s.hidden_tracked, 0);
+  EXPECT_LE(s.rms, 0.3);
+  EXPECT_LE(s.max, 1.5);
+  EXPECT_GE(s.tracked_visible, 0.995 * s.visible);
+  EXPECT_EQ(s.filled, 5);
+  EXPECT_LE(s.fill_rms, 2.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(BothDirections, TrackerClip, ::testing::Values(false, true));
+
+// A gap longer than max_gap_frames stays missing: never a silent invention.
+TEST(Tracker, LongGapStaysLost) {
+  testclip::WalkerOptions o;
+  o.hide_from_s = 1.0;
+  o.hide_to_s = 1.45;  // 12 frames
+  const fs::path clip = fs::path(::testing::TempDir()) / "walker_longgap.mp4";
+  const auto truth = testclip::WriteWalkerClip(clip, o);
+  const TrackResult r = TrackVideo(clip, TrackOptions{});
+  int lost = 0;
+  for (const TrackedFrame& f : r.frames) {
+    const TrackedPoint& p = f.points[1];
+    if (truth[f.frame].trochanter_hidden) {
+      EXPECT_EQ(p.status, MarkerStatus::kLost) << f.frame;
+      EXPECT_TRUE(std::isnan(p.p.x));
+      ++lost;
+    }
+  }
+  EXPECT_EQ(lost, 12);
+  // Re-acquired after the gap.
+  const Scored s = Score(r, truth, o.fps);
+  EXPECT_GE(s.tracked_visible, 0.995 * s.visible);
+}
+
+TEST(Tracker, TooFewOrNoMarkersAreProcessingErrors) {
+  testclip::WalkerOptions o;
+  o.duration_s = 1.6;
+  o.markers = 3;
+  const fs::path three = fs::path(::testing::TempDir()) / "walker3.mp4";
+  testclip::WriteWalkerClip(three, o);
+  try {
+    TrackVideo(three, TrackOptions{});
+    ADD_FAILURE() << "no error";
+  } catch (const ProcessingError& e) {
+    EXPECT_NE(std::string(e.what()).find("at most 3 moving markers"), std::string::npos) << e.what();
+  }
+  o.markers = 0;
+  o.static_distractor = false;
+  o.stripe = false;
+  const fs::path none = fs::path(::testing::TempDir()) / "walker0.mp4";
+  testclip::WriteWalkerClip(none, o);
+  try {
+    TrackVideo(none, TrackOptions{});
+    ADD_FAILURE() << "no error";
+  } catch (const ProcessingError& e) {
+    EXPECT_NE(std::string(e.what()).find("no markers found"), std::string::npos) << e.what();
+  }
+}
+
+// Labels from a user's one-row CSV (deliberately 8 px off) start the tracking in that frame.
+TEST(Tracker, UserLabelsOverrideAutomaticLabelling) {
+  testclip::WalkerOptions o;
+  o.duration_s = 2.0;
+  const fs::path clip = fs::path(::testing::TempDir()) / "walker_user.mp4";
+  const auto truth = testclip::WriteWalkerClip(clip, o);
+  const fs::path csv = fs::path(::testing::TempDir()) / "labels.csv";
+  {
+    std::ofstream out(csv);
+    out << "frame,time_s";
+    for (Landmark l : kAllLandmarks) out << "," << LandmarkName(l) << "_x_px," << LandmarkName(l) << "_y_px";
+    out << "\n30,1.2";
+    for (int l = 0; l < kNumLandmarks; ++l) out << "," << truth[30].p[l].x + 6 << "," << truth[30].p[l].y - 5;
+    out << "\n";
+  }
+  TrackOptions opt;
+  opt.labels_csv = csv;
+  const TrackResult r = TrackVideo(clip, opt);
+  EXPECT_TRUE(r.labels_from_user);
+  EXPECT_EQ(r.label_frame, 30);
+  const Scored s = Score(r, truth, o.fps);
+  EXPECT_EQ(s.swaps, 0);
+  EXPECT_GE(s.tracked_visible, 0.995 * s.visible);
+  // A label far from any marker is an input error naming the landmark.
+  {
+    std::ofstream out(csv);
+    out << "frame,time_s";
+    for (Landmark l : kAllLandmarks) out << "," << LandmarkName(l) << "_x_px," << LandmarkName(l) << "_y_px";
+    out << "\n30,1.2";
+    for (int l = 0; l < kNumLandmarks; ++l) out << "," << (l == 4 ? 5.0 : truth[30].p[l].x) << "," << truth[30].p[l].y;
+    out << "\n";
+  }
+  EXPECT_THROW(TrackVideo(clip, opt), InputError);
+}
+
+TEST(Tracker, WritesContractFiles) {
+  testclip::WalkerOptions o;
+  o.duration_s = 1.6;
+  const fs::path clip = fs::path(::testing::TempDir()) / "walker_out.mp4";
+  testclip::WriteWalkerClip(clip, o);
+  const TrackResult r = TrackVideo(clip, TrackOptions{});
+  const fs::path dir = fs::path(::testing::TempDir()) / "track_out";
+  WriteTrackOutputs(dir, r, TrackOptions{});
+  CsvReadOptions ro;
+  ro.require_frame = true;
+  const TimeSeries ts = ReadTimeSeriesCsv(dir / "landmarks_px.csv", ro);
+  EXPECT_EQ(ts.rows(), r.frames.size());
+  for (Landmark l : kAllLandmarks) {
+    EXPECT_TRUE(ts.Has(std::string(LandmarkName(l)) + "_x_px"));
+    EXPECT_TRUE(ts.IsText(std::string(LandmarkName(l)) + "_status"));
+    EXPECT_TRUE(ts.Has(std::string(LandmarkName(l)) + "_confidence"));
+  }
+  EXPECT_TRUE(fs::exists(dir / "track.json"));
+  OverlayOptions ov;
+  ov.every_n = 10;
+  WriteOverlays(r, TrackOptions{}, ov, dir / "overlays");
+  int jpgs = 0;
+  for (const auto& e : fs::directory_iterator(dir / "overlays")) jpgs += e.path().extension() == ".jpg";
+  EXPECT_EQ(jpgs, (static_cast<int>(r.frames.size()) + 9) / 10);
+  EXPECT_TRUE(fs::exists(dir / "overlays" / "overlay.mp4"));
+  EXPECT_TRUE(fs::exists(dir / "overlays" / "frame_000010_t0000.400s.jpg"));
+}
+
+}  // namespace
+}  // namespace sagitta
