@@ -1,0 +1,275 @@
+#include "kinematics/consistent_fit.h"
+
+#include <cmath>
+#include <numbers>
+#include <tuple>
+
+#include <gtest/gtest.h>
+
+#include "core/csv.h"
+#include "core/error.h"
+#include "kinematics/newton_raphson_projection.h"
+#include "kinematics/synthetic_gait_testing.h"
+
+namespace sagitta {
+namespace {
+
+using testing::LandmarkRms;
+using testing::MakeSyntheticGait;
+using testing::SyntheticGaitOptions;
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+double Dist(const LandmarkTable& t, Landmark a, Landmark b, std::size_t i) {
+  const int ia = LandmarkIndex(a), ib = LandmarkIndex(b);
+  return std::hypot(t.x[ia][i] - t.x[ib][i], t.y[ia][i] - t.y[ib][i]);
+}
+
+// Every frame's output landmarks are at the fitted distances: lengths constant by construction.
+// Pairs with a landmark absent from `t` (the far table has no trochanter) are skipped.
+void ExpectConstantLengths(const LandmarkTable& t, const LegGeometry& g, double hat_m) {
+  using L = Landmark;
+  const std::tuple<L, L, double> pairs[] = {
+      {L::kTrochanter, L::kShoulder, hat_m},      {L::kTrochanter, L::kCondyle, g.thigh_m},
+      {L::kCondyle, L::kMalleolus, g.leg_m},      {L::kMalleolus, L::kHeel, g.heel_m},
+      {L::kMalleolus, L::kMetatarsal, g.metatarsal_m}, {L::kHeel, L::kMetatarsal, g.FootLength()}};
+  int checked = 0;
+  for (const auto& [a, b, len] : pairs) {
+    if (!t.Present(a) || !t.Present(b)) continue;
+    for (std::size_t i = 0; i < t.rows(); ++i) {
+      const double d = Dist(t, a, b, i);
+      if (std::isnan(d)) continue;
+      ASSERT_NEAR(d, len, 1e-9) << LandmarkName(a) << "-" << LandmarkName(b) << " frame " << i;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 0);
+}
+
+void ExpectLegNear(const LegGeometry& fit, const LegGeometry& truth, double tol_m,
+                   const char* side) {
+  SCOPED_TRACE(side);
+  EXPECT_NEAR(fit.thigh_m, truth.thigh_m, tol_m);
+  EXPECT_NEAR(fit.leg_m, truth.leg_m, tol_m);
+  EXPECT_NEAR(fit.heel_m, truth.heel_m, tol_m);
+  EXPECT_NEAR(fit.metatarsal_m, truth.metatarsal_m, tol_m);
+  // 2 mm at the 0.07-0.12 m foot edges is about 1 deg.
+  EXPECT_NEAR(fit.foot_angle_rad, truth.foot_angle_rad, 1.5 * kDeg);
+}
+
+// (a) Synthetic walking, 10 s at 25 Hz, 4 mm white noise + 5 mm slow sinusoidal artefact on every
+// marker coordinate (raw error ~5.3 mm RMS per coordinate): lengths within 1.5 mm, consistent
+// landmarks closer to the truth than the raw markers and than the paper's Newton-Raphson
+// projection onto the median lengths.
+TEST(ConsistentFit, SyntheticNearLegRecoversLengthsAndBeatsBaseline) {
+  const Geometry truth = PaperTable1Geometry();
+  const auto s = MakeSyntheticGait(truth, false, SyntheticGaitOptions{});
+  const ConsistentFitResult r = FitConsistent(Model(false, Geometry{}), s.noisy_near, {});
+  EXPECT_TRUE(r.summary.converged) << r.summary.termination;
+  const Geometry& g = r.model.geometry();
+  EXPECT_NEAR(g.hat_m, truth.hat_m, 1.5e-3);
+  ExpectLegNear(g.near, truth.near, 1.5e-3, "near");
+  ExpectConstantLengths(r.landmarks, g.near, g.hat_m);
+
+  const double raw = LandmarkRms(s.noisy_near, s.clean_near);
+  const double fit = LandmarkRms(r.landmarks, s.clean_near);
+  const Model median_model = r.model.WithGeometry(MedianGeometry(s.noisy_near, nullptr));
+  const ProjectionResult nr = ProjectConstantLengths(median_model, s.noisy_near, nullptr, {});
+  const double baseline = LandmarkRms(nr.landmarks, s.clean_near);
+  RecordProperty("raw_rms_mm", std::to_string(raw * 1e3));
+  RecordProperty("fit_rms_mm", std::to_string(fit * 1e3));
+  RecordProperty("nr_rms_mm", std::to_string(baseline * 1e3));
+  EXPECT_LT(fit, 0.85 * raw) << "raw " << raw << " fit " << fit << " NR " << baseline;
+  EXPECT_LT(fit, baseline) << "raw " << raw << " fit " << fit << " NR " << baseline;
+  // Residuals are the noise: per-frame RMS of |fit - measured| ~ sqrt(2) x 5.3 mm x sqrt(1-6/12).
+  EXPECT_GT(r.residual_rms_m_all, 0.003);
+  EXPECT_LT(r.residual_rms_m_all, 0.008);
+  EXPECT_EQ(r.residual_rms_m.size(), s.noisy_near.rows());
+  EXPECT_EQ(r.bridged_coordinates, 0);
+}
+
+// The paper's full 7-segment model (both legs tracked, 9 DOF per frame).
+TEST(ConsistentFit, SyntheticSevenSegmentsRecoversBothLegs) {
+  Geometry truth = PaperTable1Geometry();
+  truth.far = {0.325, 0.415, 0.066, 0.118, 110.0 * kDeg};  // a different far-leg projection
+  const auto s = MakeSyntheticGait(truth, true, SyntheticGaitOptions{});
+  const ConsistentFitResult r =
+      FitConsistent(Model(true, Geometry{}), s.noisy_near, &s.noisy_far, {});
+  EXPECT_TRUE(r.summary.converged) << r.summary.termination;
+  EXPECT_EQ(r.q.rows(), 9);
+  const Geometry& g = r.model.geometry();
+  EXPECT_NEAR(g.hat_m, truth.hat_m, 1.5e-3);
+  ExpectLegNear(g.near, truth.near, 1.5e-3, "near");
+  ExpectLegNear(g.far, truth.far, 1.5e-3, "far");
+  EXPECT_LT(LandmarkRms(r.far_landmarks, s.clean_far), LandmarkRms(s.noisy_far, s.clean_far));
+  EXPECT_EQ(r.far_knee.cols(), static_cast<Eigen::Index>(s.noisy_near.rows()));
+  ExpectConstantLengths(r.far_landmarks, g.far, 0.0);
+}
+
+// NaN markers contribute nothing: a shoulder gap leaves th_hat undetermined (NaN output without a
+// prior, bridged with one), the rest of the fit is unaffected.
+TEST(ConsistentFit, MissingMarkersAreSkippedAndReported) {
+  const Geometry truth = PaperTable1Geometry();
+  auto s = MakeSyntheticGait(truth, false, SyntheticGaitOptions{});
+  const int sh = LandmarkIndex(Landmark::kShoulder), heel = LandmarkIndex(Landmark::kHeel);
+  for (int i = 50; i < 56; ++i) s.noisy_near.x[sh][i] = std::nan("");
+  for (int i = 100; i < 103; ++i) s.noisy_near.y[heel][i] = std::nan("");
+  const ConsistentFitResult r = FitConsistent(Model(), s.noisy_near, {});
+  EXPECT_NEAR(r.model.geometry().near.thigh_m, truth.near.thigh_m, 1.5e-3);
+  EXPECT_EQ(r.markers_used[52], 5);
+  EXPECT_TRUE(std::isnan(r.landmarks.x[sh][52]));
+  EXPECT_TRUE(std::isnan(r.q(2, 52)));
+  EXPECT_TRUE(std::isfinite(r.landmarks.x[LandmarkIndex(Landmark::kCondyle)][52]));
+  // The foot keeps malleolus + metatarsal, enough for th_foot with the shared triangle.
+  EXPECT_TRUE(std::isfinite(r.landmarks.x[heel][101]));
+  EXPECT_NEAR(r.landmarks.x[heel][101], s.clean_near.x[heel][101], 0.015);
+
+  ConsistentFitOptions o;
+  o.smoothness_sigma_radps2 = 200.0;
+  const ConsistentFitResult p = FitConsistent(Model(), s.noisy_near, o);
+  EXPECT_EQ(p.bridged_coordinates, 6);  // th_hat in frames 50..55
+  ASSERT_TRUE(std::isfinite(p.landmarks.x[sh][52]));
+  EXPECT_NEAR(p.landmarks.x[sh][52], s.clean_near.x[sh][52], 0.015);
+  EXPECT_NEAR(p.landmarks.y[sh][52], s.clean_near.y[sh][52], 0.015);
+}
+
+// The smoothness prior (sigma 100 rad/s^2, about Winter's peak segment accelerations) pulls the
+// white part of the noise out: closer to the truth than without it.
+TEST(ConsistentFit, SmoothnessPriorReducesError) {
+  const auto s = MakeSyntheticGait(PaperTable1Geometry(), false, SyntheticGaitOptions{});
+  const ConsistentFitResult plain = FitConsistent(Model(), s.noisy_near, {});
+  ConsistentFitOptions o;
+  o.smoothness_sigma_radps2 = 100.0;
+  const ConsistentFitResult smooth = FitConsistent(Model(), s.noisy_near, o);
+  EXPECT_LT(LandmarkRms(smooth.landmarks, s.clean_near),
+            LandmarkRms(plain.landmarks, s.clean_near));
+  ExpectConstantLengths(smooth.landmarks, smooth.model.geometry().near,
+                        smooth.model.geometry().hat_m);
+}
+
+// Per-marker robust loss: a few 6 cm gross errors (mis-tracked markers) barely move the
+// Huber / Cauchy fits but do move the plain least-squares fit.
+TEST(ConsistentFit, RobustLossResistsGrossMarkerErrors) {
+  SyntheticGaitOptions go;
+  go.artefact_amp_m = 0.0;
+  go.white_sigma_m = 0.003;
+  auto s = MakeSyntheticGait(PaperTable1Geometry(), false, go);
+  const int kn = LandmarkIndex(Landmark::kCondyle);
+  for (int i = 20; i < 250; i += 10) s.noisy_near.y[kn][i] += 0.06;
+  auto error = [&](LossType loss) {
+    ConsistentFitOptions o;
+    o.marker_sigma_m = 0.003;
+    o.loss = loss;
+    const ConsistentFitResult r = FitConsistent(Model(), s.noisy_near, o);
+    return std::abs(r.model.geometry().near.thigh_m - 0.3141) +
+           std::abs(r.model.geometry().near.leg_m - 0.4081);
+  };
+  const double none = error(LossType::kNone);
+  const double huber = error(LossType::kHuber);
+  const double cauchy = error(LossType::kCauchy);
+  EXPECT_GT(none, 2e-3);
+  EXPECT_LT(huber, 0.5 * none);
+  EXPECT_LT(cauchy, 1e-3);
+}
+
+TEST(ConsistentFit, SameInputSameOutput) {
+  const auto s = MakeSyntheticGait(PaperTable1Geometry(), false, SyntheticGaitOptions{});
+  const ConsistentFitResult a = FitConsistent(Model(), s.noisy_near, {});
+  const ConsistentFitResult b = FitConsistent(Model(), s.noisy_near, {});
+  EXPECT_EQ(a.model.geometry().NearParams(), b.model.geometry().NearParams());
+  EXPECT_EQ(a.landmarks.x, b.landmarks.x);
+}
+
+// Every linear solver reaches the same optimum.
+TEST(ConsistentFit, LinearSolversAgree) {
+  const auto s = MakeSyntheticGait(PaperTable1Geometry(), false, SyntheticGaitOptions{});
+  const double ref = FitConsistent(Model(), s.noisy_near, {}).model.geometry().near.leg_m;
+  for (FitLinearSolver ls : {FitLinearSolver::kSparseSchur, FitLinearSolver::kIterativeSchur,
+                             FitLinearSolver::kSparseNormalCholesky}) {
+    ConsistentFitOptions o;
+    o.linear_solver = ls;
+    EXPECT_NEAR(FitConsistent(Model(), s.noisy_near, o).model.geometry().near.leg_m, ref, 1e-6);
+  }
+}
+
+// (b) Winter's raw Table A.1 (cm, 106 frames at ~70 Hz): ribcage -> shoulder, hip -> trochanter,
+// knee -> condyle, ankle -> malleolus, heel, met5 -> metatarsal. Bars: README's medians of the
+// marker distances (hip-knee 0.314 m, knee-ankle 0.421 m, ankle-MT5 0.121 m) within 3 mm, and
+// residuals of a few mm (digitised skin markers).
+TEST(ConsistentFit, WinterRawA1) {
+  const TimeSeries ts = ReadTimeSeriesCsv(std::string(SAGITTA_TESTDATA_DIR) +
+                                          "/winter/winter_A1_raw_coordinates_cm.flat.csv");
+  LandmarkTable t;
+  t.unit = "m";
+  t.time_s = ts.time_s();
+  t.frame = ts.frame();
+  const std::pair<Landmark, const char*> map[] = {
+      {Landmark::kShoulder, "ribcage"}, {Landmark::kTrochanter, "hip"},
+      {Landmark::kCondyle, "knee"},     {Landmark::kMalleolus, "ankle"},
+      {Landmark::kHeel, "heel"},        {Landmark::kMetatarsal, "met5"}};
+  for (const auto& [l, name] : map) {
+    for (double v : ts.Column(std::string(name) + "_x_cm")) t.x[LandmarkIndex(l)].push_back(v / 100);
+    for (double v : ts.Column(std::string(name) + "_y_cm")) t.y[LandmarkIndex(l)].push_back(v / 100);
+  }
+  ConsistentFitOptions o;
+  o.marker_sigma_m = 0.004;
+  const ConsistentFitResult r = FitConsistent(Model(), t, o);
+  EXPECT_TRUE(r.summary.converged) << r.summary.termination;
+  const Geometry& g = r.model.geometry();
+  RecordProperty("thigh_m", std::to_string(g.near.thigh_m));
+  RecordProperty("leg_m", std::to_string(g.near.leg_m));
+  RecordProperty("residual_rms_mm", std::to_string(r.residual_rms_m_all * 1e3));
+  EXPECT_NEAR(g.near.thigh_m, 0.314, 3e-3);
+  EXPECT_NEAR(g.near.leg_m, 0.421, 3e-3);
+  EXPECT_NEAR(g.near.metatarsal_m, 0.121, 3e-3);
+  EXPECT_GT(r.residual_rms_m_all, 0.0005);
+  EXPECT_LT(r.residual_rms_m_all, 0.006);
+  EXPECT_NE(r.model.Describe().find("far leg not tracked"), std::string::npos);
+  ExpectConstantLengths(r.landmarks, g.near, g.hat_m);
+}
+
+TEST(ConsistentFit, InputErrors) {
+  auto s = MakeSyntheticGait(PaperTable1Geometry(), false, SyntheticGaitOptions{2.0});
+  LandmarkTable px = s.noisy_near;
+  px.unit = "px";
+  EXPECT_THROW(FitConsistent(Model(), px, {}), InputError);
+  LandmarkTable no_heel = s.noisy_near;
+  no_heel.x[LandmarkIndex(Landmark::kHeel)].clear();
+  no_heel.y[LandmarkIndex(Landmark::kHeel)].clear();
+  try {
+    FitConsistent(Model(), no_heel, {});
+    FAIL() << "no InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("heel"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(FitConsistent(Model(true, Geometry{}), s.noisy_near, {}), InputError);
+  ConsistentFitOptions bad;
+  bad.marker_sigma_m = -1.0;
+  try {
+    FitConsistent(Model(), s.noisy_near, bad);
+    FAIL() << "no InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("marker_sigma_m"), std::string::npos) << e.what();
+  }
+}
+
+TEST(ConsistentFit, FarLegColumnsFromTimeSeries) {
+  TimeSeries ts({0.0, 0.04}, {0, 1});
+  for (const char* l : {"condyle", "malleolus", "heel", "metatarsal"}) {
+    ts.AddColumn(std::string("far_") + l + "_x_m", {0.1, 0.2});
+    ts.AddColumn(std::string("far_") + l + "_y_m", {0.3, 0.4});
+  }
+  const LandmarkTable t = FarLegTableFromTimeSeries(ts, "x.csv");
+  EXPECT_EQ(t.unit, "m");
+  EXPECT_TRUE(t.Present(Landmark::kHeel));
+  EXPECT_FALSE(t.Present(Landmark::kShoulder));
+  EXPECT_EQ(t.y[LandmarkIndex(Landmark::kMetatarsal)][1], 0.4);
+  TimeSeries partial({0.0}, {0});
+  partial.AddColumn("far_heel_x_m", {0.1});
+  partial.AddColumn("far_heel_y_m", {0.1});
+  EXPECT_THROW(FarLegTableFromTimeSeries(partial, "x.csv"), InputError);
+  EXPECT_EQ(FarLegTableFromTimeSeries(TimeSeries({0.0}, {0}), "x.csv").rows(), 0u);
+}
+
+}  // namespace
+}  // namespace sagitta
