@@ -375,8 +375,12 @@ std::vector<bool> DeterminedCoordinates(const ceres::CostFunction& cost, int nq,
   return det;
 }
 
-ceres::LinearSolverType ToCeres(FitLinearSolver s) {
+ceres::LinearSolverType ToCeres(FitLinearSolver s, bool prior) {
   switch (s) {
+    // With the prior, consecutive poses share residual blocks; a Schur solver must then eliminate
+    // an independent set (every other frame) and its reduced system is large (10-20x slower).
+    case FitLinearSolver::kAuto:
+      return prior ? ceres::SPARSE_NORMAL_CHOLESKY : ceres::DENSE_SCHUR;
     case FitLinearSolver::kDenseSchur: return ceres::DENSE_SCHUR;
     case FitLinearSolver::kSparseSchur: return ceres::SPARSE_SCHUR;
     case FitLinearSolver::kIterativeSchur: return ceres::ITERATIVE_SCHUR;
@@ -546,7 +550,7 @@ ConsistentFitResult FitConsistent(const Model& model, const LandmarkTable& near,
   // prior moves it; without the prior such frames are not in the problem at all.
 
   ceres::Solver::Options so;
-  so.linear_solver_type = ToCeres(options.linear_solver);
+  so.linear_solver_type = ToCeres(options.linear_solver, prior);
   so.max_num_iterations = options.max_num_iterations;
   so.function_tolerance = options.function_tolerance;
   so.num_threads = options.num_threads;

@@ -51,6 +51,8 @@ std::unique_ptr<ceres::LossFunction> CreateLossFunction(LossType type, double sc
 
 // Ceres linear solver for the Gauss-Newton / Levenberg-Marquardt step.
 enum class FitLinearSolver {
+  kAuto,                   // kDenseSchur without the smoothness prior, kSparseNormalCholesky
+                           // with it (measured fastest for each: docs/kinematics_fit.md)
   kDenseSchur,             // Schur complement onto the shared lengths (tiny, dense)
   kSparseSchur,            // same with a sparse factorisation of the Schur complement
   kIterativeSchur,         // conjugate gradients on the Schur complement (Jacobi preconditioner)
@@ -74,7 +76,7 @@ struct ConsistentFitOptions {
   // Start the geometry from the data's median marker distances / angles (true) or from the
   // model's geometry (false). Poses always start from the data (atan2 of marker lines).
   bool initial_geometry_from_data = true;
-  FitLinearSolver linear_solver = FitLinearSolver::kDenseSchur;
+  FitLinearSolver linear_solver = FitLinearSolver::kAuto;
   int max_num_iterations = 50;        // Levenberg-Marquardt iterations
   double function_tolerance = 1e-8;   // relative cost change that ends the solve
   int num_threads = 1;                // Ceres threads (1 keeps results bit-for-bit reproducible)

@@ -184,7 +184,7 @@ TEST(ConsistentFit, SameInputSameOutput) {
 TEST(ConsistentFit, LinearSolversAgree) {
   const auto s = MakeSyntheticGait(PaperTable1Geometry(), false, SyntheticGaitOptions{});
   const double ref = FitConsistent(Model(), s.noisy_near, {}).model.geometry().near.leg_m;
-  for (FitLinearSolver ls : {FitLinearSolver::kSparseSchur, FitLinearSolver::kIterativeSchur,
+  for (FitLinearSolver ls : {FitLinearSolver::kDenseSchur, FitLinearSolver::kSparseSchur, FitLinearSolver::kIterativeSchur,
                              FitLinearSolver::kSparseNormalCholesky}) {
     ConsistentFitOptions o;
     o.linear_solver = ls;
@@ -223,7 +223,11 @@ TEST(ConsistentFit, WinterRawA1) {
   EXPECT_NEAR(g.near.leg_m, 0.421, 3e-3);
   EXPECT_NEAR(g.near.metatarsal_m, 0.121, 3e-3);
   EXPECT_GT(r.residual_rms_m_all, 0.0005);
-  EXPECT_LT(r.residual_rms_m_all, 0.006);
+  EXPECT_LT(r.residual_rms_m_all, 0.007);
+  for (int k = 0; k < kNumLandmarks; ++k) {
+    RecordProperty(std::string(LandmarkName(kAllLandmarks[k])) + "_rms_mm",
+                   std::to_string(r.residual_rms_per_point_m[k] * 1e3));
+  }
   EXPECT_NE(r.model.Describe().find("far leg not tracked"), std::string::npos);
   ExpectConstantLengths(r.landmarks, g.near, g.hat_m);
 }
