@@ -1,13 +1,71 @@
+// `sagitta synth --out DIR [options]`: renders a synthetic walking dataset with ground truth.
+#include <iostream>
+#include <memory>
+#include <sstream>
+
 #include "cli/commands.h"
 #include "core/error.h"
+#include "synth/synth.h"
 
 namespace sagitta::cli {
+namespace {
 
-// Placeholder until the synth stage lands: the subcommand exists (so --help works) and fails
-// clearly instead of pretending to work.
+std::array<int, 3> ParseRgb(const std::string& s) {
+  std::array<int, 3> rgb{};
+  std::istringstream in(s);
+  char c1 = 0, c2 = 0;
+  if (!(in >> rgb[0] >> c1 >> rgb[1] >> c2 >> rgb[2]) || c1 != ',' || c2 != ',' || !in.eof()) {
+    throw InputError("option marker-color = " + s + ": must be R,G,B (e.g. 40,210,60)");
+  }
+  return rgb;
+}
+
+}  // namespace
+
 void AddSynthCommand(CLI::App& root) {
-  CLI::App* cmd = root.add_subcommand("synth", "synth stage (not yet implemented in this build)");
-  cmd->callback([] { throw ProcessingError("'sagitta synth' is not implemented in this build"); });
+  CLI::App* cmd = root.add_subcommand(
+      "synth", "Render a synthetic side-view walking clip with ground truth (docs/synth.md)");
+  struct Args {
+    std::string out;
+    synth::SynthOptions options;
+    std::string marker_color;
+    bool no_occlusion = false;
+    bool occlusion = false;
+  };
+  auto args = std::make_shared<Args>();
+  auto& o = args->options;
+  cmd->add_option("--out", args->out, "Output directory (created)")->required();
+  cmd->add_option("--width", o.width, "Image width, px")->capture_default_str();
+  cmd->add_option("--height", o.height, "Image height, px")->capture_default_str();
+  cmd->add_option("--fps", o.fps, "Frame rate: 25, 30, 50 or 60")->capture_default_str();
+  cmd->add_option("--duration", o.duration_s, "Clip length, s")->capture_default_str();
+  cmd->add_option("--direction", o.direction, "Walking direction in the image: ltr or rtl")->capture_default_str();
+  cmd->add_option("--marker", o.marker, "Marker look: white or color")->capture_default_str();
+  cmd->add_option("--marker-color", args->marker_color, "Marker colour R,G,B for --marker color (default 40,210,60)");
+  cmd->add_option("--marker-size-mm", o.marker_size_mm, "Marker diameter, mm")->capture_default_str();
+  cmd->add_option("--marker-size-px", o.marker_size_px,
+                  "Marker diameter in px at the walking plane centre (overrides --marker-size-mm)");
+  cmd->add_option("--noise", o.noise, "Sensor noise sigma, grey levels")->capture_default_str();
+  cmd->add_flag("--occlusion", args->occlusion, "Near arm in front of the body (default)");
+  cmd->add_flag("--no-occlusion", args->no_occlusion, "Near arm drawn behind the body: no marker occlusion");
+  cmd->add_option("--seed", o.seed, "Random seed (texture, noise, start phase)")->capture_default_str();
+  cmd->add_option("--exposure", o.exposure_s, "Shutter time for motion blur, s")->capture_default_str();
+  cmd->add_option("--marker-blur-px", o.marker_blur_px, "Optical blur sigma at the markers, px")->capture_default_str();
+  cmd->add_option("--crf", o.crf, "x264 constant rate factor")->capture_default_str();
+  cmd->add_flag("!--no-calib", o.calibration_images, "Skip the calibration images (calib/)");
+  cmd->callback([args] {
+    auto& opt = args->options;
+    if (args->occlusion && args->no_occlusion) {
+      throw InputError("options --occlusion and --no-occlusion: give at most one");
+    }
+    opt.occlusion = !args->no_occlusion;
+    if (!args->marker_color.empty()) opt.marker_rgb = ParseRgb(args->marker_color);
+    opt.Check();
+    const synth::SynthSummary s = synth::SynthesizeDataset(opt, args->out);
+    std::cout << "synth: " << s.frames << " frames (" << opt.width << "x" << opt.height << ", " << opt.fps
+              << " fps, " << s.metadata["walking_direction"].get<std::string>() << ") in " << args->out
+              << "/ (clip.mp4 " << s.clip_bytes / 1024 << " KiB, rendered in " << s.render_s << " s)\n";
+  });
 }
 
 }  // namespace sagitta::cli

@@ -1,0 +1,362 @@
+#include "synth/synth.h"
+
+#include <chrono>
+#include <cmath>
+#include <numbers>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/csv.h"
+#include "core/error.h"
+#include "core/io.h"
+#include "core/subject.h"
+#include "synth/checkerboard.h"
+#include "synth/grf.h"
+#include "synth/video_encoder.h"
+
+namespace sagitta::synth {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+constexpr double kSubjectMassKg = 56.7;  // implied by Winter's tables (testdata/winter/README.md)
+constexpr double kSubjectHeightM = 1.56;
+// The walking-plane calibration board (calib/plane.png): 9x6 inner corners of 0.12 m squares,
+// top-left inner corner at this lab position.
+constexpr double kPlaneSquareM = 0.12;
+constexpr double kPlaneOriginX = 2.02, kPlaneOriginY = 1.10;
+constexpr double kViewSquareM = 0.04;  // the intrinsics views' board
+
+// Run-length intervals [first, last] (frame numbers, inclusive) where flag[i] is true.
+nlohmann::json Intervals(const std::vector<bool>& flag) {
+  nlohmann::json out = nlohmann::json::array();
+  for (std::size_t i = 0; i < flag.size();) {
+    if (!flag[i]) {
+      ++i;
+      continue;
+    }
+    std::size_t j = i;
+    while (j + 1 < flag.size() && flag[j + 1]) ++j;
+    out.push_back({static_cast<long>(i), static_cast<long>(j)});
+    i = j + 1;
+  }
+  return out;
+}
+
+double Round6(double v) { return std::round(v * 1e6) / 1e6; }
+
+}  // namespace
+
+void SynthOptions::Check() const {
+  SAGITTA_CHECK_OPTION(width >= 320 && width <= 3840, "width", width, "in [320, 3840] px");
+  SAGITTA_CHECK_OPTION(height >= 240 && height <= 2160, "height", height, "in [240, 2160] px");
+  SAGITTA_CHECK_OPTION(width % 2 == 0 && height % 2 == 0, "width x height", Cat(width, "x", height),
+                       "even (H.264 4:2:0)");
+  SAGITTA_CHECK_OPTION(fps == 25 || fps == 30 || fps == 50 || fps == 60, "fps", fps, "one of 25, 30, 50, 60");
+  SAGITTA_CHECK_OPTION(std::isfinite(duration_s) && duration_s > 0.0 && duration_s <= 60.0, "duration",
+                       duration_s, "in (0, 60] s");
+  SAGITTA_CHECK_OPTION(std::lround(duration_s * fps) >= 1, "duration", duration_s, ">= one frame");
+  SAGITTA_CHECK_OPTION(direction == "ltr" || direction == "rtl", "direction", direction, "ltr or rtl");
+  SAGITTA_CHECK_OPTION(marker == "white" || marker == "color", "marker", marker, "white or color");
+  for (int c : marker_rgb) {
+    SAGITTA_CHECK_OPTION(c >= 0 && c <= 255, "marker-color", Cat(marker_rgb[0], ",", marker_rgb[1], ",", marker_rgb[2]),
+                         "R,G,B with each in [0, 255]");
+  }
+  SAGITTA_CHECK_OPTION(std::isfinite(marker_size_mm) && marker_size_mm >= 5.0 && marker_size_mm <= 60.0,
+                       "marker-size-mm", marker_size_mm, "in [5, 60] mm");
+  SAGITTA_CHECK_OPTION(std::isfinite(marker_size_px) && (marker_size_px == 0.0 || (marker_size_px >= 2.0 && marker_size_px <= 60.0)),
+                       "marker-size-px", marker_size_px, "0 (use mm) or in [2, 60] px");
+  SAGITTA_CHECK_OPTION(std::isfinite(noise) && noise >= 0.0 && noise <= 30.0, "noise", noise, "in [0, 30]");
+  SAGITTA_CHECK_OPTION(std::isfinite(exposure_s) && exposure_s >= 0.0 && exposure_s <= 1.0 / fps + 1e-12,
+                       "exposure", exposure_s, "in [0, 1/fps] s");
+  SAGITTA_CHECK_OPTION(std::isfinite(marker_blur_px) && marker_blur_px >= 0.0 && marker_blur_px <= 3.0,
+                       "marker-blur-px", marker_blur_px, "in [0, 3] px");
+  SAGITTA_CHECK_OPTION(crf >= 0 && crf <= 51, "crf", crf, "in [0, 51]");
+}
+
+WalkOptions SynthScene::MakeWalkOptions(const SynthOptions& o) {
+  WalkOptions w;
+  w.right_to_left = o.right_to_left();
+  w.duration_s = o.duration_s;
+  // A seed-dependent start phase within +-0.12 s (seed 1 -> 0): variety between clips.
+  const std::uint64_t h = (o.seed - 1) * 0x9E3779B97F4A7C15ULL;
+  w.phase_jitter_s = o.seed == 1 ? 0.0 : (static_cast<double>(h >> 40) / double(1ULL << 24) - 0.5) * 0.24;
+  return w;
+}
+
+SceneOptions SynthScene::MakeSceneOptions(const SynthOptions& o, const CameraModel& camera) {
+  SceneOptions s;
+  if (o.marker == "color") {
+    s.marker_bgr = cv::Vec3b(uchar(o.marker_rgb[2]), uchar(o.marker_rgb[1]), uchar(o.marker_rgb[0]));
+  }
+  s.marker_diameter_m = o.marker_size_mm / 1000.0;
+  if (o.marker_size_px > 0.0) {
+    const FramingOptions framing;
+    s.marker_diameter_m =
+        o.marker_size_px / camera.PixelsPerMetre(cv::Point3d(framing.centre_x_m, framing.centre_y_m, 0.0));
+  }
+  s.marker_blur_px = o.marker_blur_px;
+  s.exposure_s = o.exposure_s;
+  s.noise_sigma = o.noise;
+  s.occlusion = o.occlusion;
+  s.seed = o.seed;
+  return s;
+}
+
+SynthScene::SynthScene(const SynthOptions& options)
+    : options_((options.Check(), options)),
+      camera_(MakeSynthCamera(options.width, options.height)),
+      ray_map_(UndistortedRayMap(camera_)),
+      model_(GaitModelOptions{}),
+      walk_(model_, MakeWalkOptions(options)),
+      renderer_(camera_, ray_map_, MakeSceneOptions(options, camera_)) {}
+
+int SynthScene::frames() const { return static_cast<int>(std::lround(options_.duration_s * options_.fps)); }
+
+TruthAngles AnglesFromWalkingFrame(const std::array<cv::Point2d, kNumLandmarks>& p) {
+  auto ang = [&](Landmark from, Landmark to) {
+    const cv::Point2d d = p[LandmarkIndex(to)] - p[LandmarkIndex(from)];
+    return std::atan2(d.y, d.x) * kRadToDeg;
+  };
+  TruthAngles a{};
+  a.hat_deg = ang(Landmark::kTrochanter, Landmark::kShoulder);
+  a.thigh_deg = ang(Landmark::kCondyle, Landmark::kTrochanter);
+  a.leg_deg = ang(Landmark::kMalleolus, Landmark::kCondyle);
+  a.foot_deg = ang(Landmark::kHeel, Landmark::kMetatarsal);
+  a.hip_flexion_deg = a.thigh_deg - a.hat_deg;
+  a.knee_flexion_deg = a.thigh_deg - a.leg_deg;
+  a.ankle_dorsiflexion_deg = a.foot_deg - a.leg_deg + 90.0;
+  return a;
+}
+
+SynthSummary SynthesizeDataset(const SynthOptions& options, const fs::path& out_dir) {
+  const auto start = std::chrono::steady_clock::now();
+  options.Check();
+  EnsureDirectory(out_dir);
+  const fs::path json_path = out_dir / "synth.json";
+  std::error_code ec;
+  fs::remove(json_path, ec);  // an old marker of completeness must not survive a failed re-run
+
+  std::vector<fs::path> written;
+  auto track = [&](const fs::path& p) {
+    written.push_back(p);
+    return p;
+  };
+  SynthSummary summary;
+  summary.out_dir = out_dir;
+  try {
+    const SynthScene scene(options);
+    const CameraModel& cam = scene.camera();
+    const Walk& walk = scene.walk();
+    const int n = scene.frames();
+    summary.frames = n;
+
+    // --- the clip and per-frame truth ---------------------------------------------------------
+    std::vector<FrameTruth> truth(n);
+    std::vector<double> times(n);
+    std::vector<long long> frame_numbers(n);
+    VideoEncoderOptions enc;
+    enc.width = options.width;
+    enc.height = options.height;
+    enc.fps = options.fps;
+    enc.crf = options.crf;
+    enc.gop = 2 * options.fps;
+    AtomicWriteWith(track(out_dir / "clip.mp4"), [&](const std::string& tmp) {
+      VideoEncoder encoder(tmp, enc);
+      cv::Mat frame;
+      for (int f = 0; f < n; ++f) {
+        times[f] = scene.FrameTime(f);
+        frame_numbers[f] = f;
+        truth[f] = scene.RenderFrame(f, frame);
+        encoder.Write(frame);
+      }
+      encoder.Finish();
+      return true;
+    });
+    summary.clip_bytes = fs::file_size(out_dir / "clip.mp4");
+
+    TimeSeries px(times, frame_numbers), m(times, frame_numbers), angles(times, frame_numbers);
+    std::array<std::vector<bool>, kNumLandmarks> hidden, arm_hidden;
+    std::vector<TruthAngles> ang(n);
+    std::array<std::vector<double>, kNumLandmarks> mx, my;
+    for (int f = 0; f < n; ++f) {
+      std::array<cv::Point2d, kNumLandmarks> walking;
+      for (const auto l : kAllLandmarks) {
+        const int i = LandmarkIndex(l);
+        const cv::Point3d p = walk.Landmark(l, times[f]);
+        mx[i].push_back(p.x);
+        my[i].push_back(p.y);
+        walking[i] = {walk.Mirror() * p.x, p.y};
+      }
+      ang[f] = AnglesFromWalkingFrame(walking);
+    }
+    for (const auto l : kAllLandmarks) {
+      const int i = LandmarkIndex(l);
+      std::vector<double> x(n), y(n), vis(n), cov(n);
+      hidden[i].resize(n);
+      arm_hidden[i].resize(n);
+      for (int f = 0; f < n; ++f) {
+        x[f] = truth[f].px[i].x;
+        y[f] = truth[f].px[i].y;
+        vis[f] = truth[f].visible[i] ? 1.0 : 0.0;
+        cov[f] = Round6(truth[f].covered[i]);
+        hidden[i][f] = !truth[f].visible[i];
+        arm_hidden[i][f] = truth[f].arm_covered[i] > SceneOptions{}.hidden_fraction;
+        if (hidden[i][f]) ++summary.hidden_frames[i];
+      }
+      const std::string name(LandmarkName(l));
+      px.AddColumn(LandmarkColumnX(l, "px"), x);
+      px.AddColumn(LandmarkColumnY(l, "px"), y);
+      px.AddColumn(name + "_visible", vis);
+      px.AddColumn(name + "_covered", cov);
+      m.AddColumn(LandmarkColumnX(l, "m"), mx[i]);
+      m.AddColumn(LandmarkColumnY(l, "m"), my[i]);
+    }
+    auto angle_column = [&](const char* name, double TruthAngles::*field) {
+      std::vector<double> v(n);
+      for (int f = 0; f < n; ++f) v[f] = ang[f].*field;
+      angles.AddColumn(name, v);
+    };
+    angle_column("hip_flexion_deg", &TruthAngles::hip_flexion_deg);
+    angle_column("knee_flexion_deg", &TruthAngles::knee_flexion_deg);
+    angle_column("ankle_dorsiflexion_deg", &TruthAngles::ankle_dorsiflexion_deg);
+    angle_column("hat_angle_deg", &TruthAngles::hat_deg);
+    angle_column("thigh_angle_deg", &TruthAngles::thigh_deg);
+    angle_column("leg_angle_deg", &TruthAngles::leg_deg);
+    angle_column("foot_angle_deg", &TruthAngles::foot_deg);
+    CsvWriteOptions precise;
+    precise.significant_digits = 12;
+    WriteTimeSeriesCsv(track(out_dir / "truth_px.csv"), px, precise);
+    WriteTimeSeriesCsv(track(out_dir / "truth_m.csv"), m, precise);
+    WriteTimeSeriesCsv(track(out_dir / "truth_angles.csv"), angles, precise);
+
+    // --- forces, subject, camera --------------------------------------------------------------
+    ForcesOptions fo;
+    fo.duration_s = options.duration_s;
+    WriteTimeSeriesCsv(track(out_dir / "forces.csv"), MakePlateForces(walk, fo));
+    Subject subject;
+    subject.mass_kg = kSubjectMassKg;
+    subject.height_m = kSubjectHeightM;
+    WriteSubjectYaml(track(out_dir / "subject.yml"), subject);
+    WriteCameraYaml(track(out_dir / "camera_truth.yml"), cam);
+
+    // --- calibration images -------------------------------------------------------------------
+    nlohmann::json calib = nullptr;
+    if (options.calibration_images) {
+      EnsureDirectory(out_dir / "calib" / "views");
+      BoardSpec view_board;
+      view_board.square_m = kViewSquareM;
+      const auto poses = CalibrationViewPoses(cam, scene.ray_map(), view_board);
+      cv::Mat img;
+      const std::vector<int> png = {cv::IMWRITE_PNG_COMPRESSION, 3};
+      for (std::size_t i = 0; i < poses.size(); ++i) {
+        scene.renderer().background().copyTo(img);
+        RenderBoard(cam, scene.ray_map(), view_board, poses[i].r, poses[i].t, img);
+        scene.renderer().AddNoise(img, 1000000 + i);
+        const fs::path p = out_dir / "calib" / "views" / Cat("view_", i < 9 ? "0" : "", i + 1, ".png");
+        AtomicWriteWith(track(p), [&](const std::string& tmp) { return cv::imwrite(tmp, img, png); });
+      }
+      BoardSpec plane_board;
+      plane_board.square_m = kPlaneSquareM;
+      // Board frame -> lab: rows along +x, columns along -y, origin at the top-left inner corner.
+      const cv::Matx33d r_lab_board(1, 0, 0, 0, -1, 0, 0, 0, -1);
+      const cv::Vec3d origin(kPlaneOriginX, kPlaneOriginY, 0.0);
+      const cv::Matx33d r_cam_lab = cam.R();
+      scene.renderer().background().copyTo(img);
+      RenderBoard(cam, scene.ray_map(), plane_board, r_cam_lab * r_lab_board, r_cam_lab * origin + cam.tvec, img);
+      scene.renderer().AddNoise(img, 2000000);
+      AtomicWriteWith(track(out_dir / "calib" / "plane.png"),
+                      [&](const std::string& tmp) { return cv::imwrite(tmp, img, png); });
+      AtomicWriteFile(track(out_dir / "calib" / "plane.yml"),
+                      Cat("# Board held in the walking plane (z = 0) in plane.png; lab frame, metres.\n",
+                          "# Rows of inner corners run along lab +x (image right), columns along lab -y.\n",
+                          "board: ", plane_board.cols, "x", plane_board.rows, "\n", "square_m: ", kPlaneSquareM,
+                          "\n", "origin_m: [", kPlaneOriginX, ", ", kPlaneOriginY, "]\n"));
+      calib = {{"views", {{"count", poses.size()}, {"board", "9x6"}, {"square_m", kViewSquareM},
+                          {"path", "calib/views/view_NN.png"}}},
+               {"plane", {{"board", "9x6"}, {"square_m", kPlaneSquareM},
+                          {"origin_m", {kPlaneOriginX, kPlaneOriginY}}, {"path", "calib/plane.png"}}}};
+    }
+
+    // --- synth.json (last: its presence marks a complete dataset) ----------------------------
+    nlohmann::json occl = nlohmann::json::object(), hid = nlohmann::json::object();
+    for (const auto l : kAllLandmarks) {
+      occl[std::string(LandmarkName(l))] = Intervals(arm_hidden[LandmarkIndex(l)]);
+      hid[std::string(LandmarkName(l))] = Intervals(hidden[LandmarkIndex(l)]);
+    }
+    const GaitModel& model = scene.model();
+    const SceneOptions so = SynthScene::MakeSceneOptions(options, cam);
+    const FramingOptions framing;
+    const cv::Vec3d c = cam.CentreLab();
+    nlohmann::json j;
+    j["generator"] = Cat("sagitta synth ", SAGITTA_VERSION);
+    j["options"] = {{"width", options.width}, {"height", options.height}, {"fps", options.fps},
+                    {"duration_s", options.duration_s}, {"direction", options.direction},
+                    {"marker", options.marker}, {"marker_rgb", options.marker_rgb},
+                    {"marker_size_mm", options.marker_size_mm}, {"marker_size_px", options.marker_size_px},
+                    {"noise", options.noise}, {"occlusion", options.occlusion}, {"seed", options.seed},
+                    {"exposure_s", options.exposure_s}, {"marker_blur_px", options.marker_blur_px},
+                    {"crf", options.crf}, {"calibration_images", options.calibration_images}};
+    j["seed"] = options.seed;
+    j["walking_direction"] = options.right_to_left() ? "right_to_left" : "left_to_right";
+    j["frames"] = n;
+    j["fps"] = options.fps;
+    j["first_frame"] = 0;
+    j["frame_time"] = "time_s = frame / fps";
+    j["motion"] = {{"source", "Winter (2009) Appendix A, Table A.1 raw markers (testdata/winter)"},
+                   {"model", "Fourier series per coordinate over the toe-off to toe-off stride (frames 1..70), "
+                             "least squares over all 106 frames at tau mod T, shared forward speed"},
+                   {"harmonics", GaitModelOptions{}.harmonics},
+                   {"stride_period_s", model.period_s()},
+                   {"speed_mps", model.speed_mps()},
+                   {"stride_length_m", model.period_s() * model.speed_mps()},
+                   {"model_time_at_frame0_s", walk.Tau(0.0)},
+                   {"far_leg", "near leg half a stride earlier, advanced half a stride length; z = -0.18 m, no markers"},
+                   {"landmarks", {{"shoulder", "on the hip->ribcage line (see shoulder)"}, {"trochanter", "hip"},
+                                  {"condyle", "knee"}, {"malleolus", "ankle"}, {"heel", "heel"},
+                                  {"metatarsal", "met5"}}}};
+    j["shoulder"] = {{"placement", "trochanter + d * unit(ribcage - trochanter), per frame"},
+                     {"distance_from_trochanter_m", walk.options().shoulder_from_trochanter_m},
+                     {"reason", "shoulder height ~0.818 H = 1.28 m for H = 1.56 m minus trochanter height ~0.79 m"}};
+    j["subject"] = {{"mass_kg", kSubjectMassKg}, {"height_m", kSubjectHeightM}};
+    j["camera"] = {{"model", "OpenCV pinhole, distortion k1,k2,p1,p2,k3"},
+                   {"fx_px", cam.camera_matrix(0, 0)}, {"fy_px", cam.camera_matrix(1, 1)},
+                   {"cx_px", cam.camera_matrix(0, 2)}, {"cy_px", cam.camera_matrix(1, 2)},
+                   {"distortion", {cam.distortion(0), cam.distortion(1), cam.distortion(2), cam.distortion(3), cam.distortion(4)}},
+                   {"rvec", {cam.rvec[0], cam.rvec[1], cam.rvec[2]}},
+                   {"tvec", {cam.tvec[0], cam.tvec[1], cam.tvec[2]}},
+                   {"centre_lab_m", {c[0], c[1], c[2]}},
+                   {"yaw_pitch_roll_deg", {framing.yaw_deg, framing.pitch_deg, framing.roll_deg}},
+                   {"px_per_m_walking_plane_centre",
+                    cam.PixelsPerMetre(cv::Point3d(framing.centre_x_m, framing.centre_y_m, 0.0))},
+                   {"file", "camera_truth.yml"}};
+    j["markers"] = {{"diameter_m", so.marker_diameter_m},
+                    {"diameter_px_at_centre",
+                     so.marker_diameter_m * cam.PixelsPerMetre(cv::Point3d(framing.centre_x_m, framing.centre_y_m, 0.0))},
+                    {"bgr", {so.marker_bgr[0], so.marker_bgr[1], so.marker_bgr[2]}},
+                    {"exposure_s", so.exposure_s}, {"blur_px", so.marker_blur_px}};
+    j["visibility_rule"] = "a marker is hidden (visible = 0) when more than half of its disc is covered by the "
+                           "near arm as rasterised, or lies outside the image; <landmark>_covered is that fraction";
+    j["occlusion_intervals"] = occl;
+    j["hidden_intervals"] = hid;
+    j["force_plate"] = {{"foot", "near"},
+                        {"heel_contact_s", walk.plate_heel_contact_s()},
+                        {"toe_off_s", walk.plate_toe_off_s()},
+                        {"source", "Winter Table A.5 foot_ground_Rx_N, foot_ground_Ry_N, foot_ground_copx_m"},
+                        {"rate_hz", fo.rate_hz}};
+    j["distractors"] = {{"ball_lab_m", {scene.renderer().distractor_lab().x, scene.renderer().distractor_lab().y,
+                                        scene.renderer().distractor_lab().z}},
+                        {"ball_diameter_m", 0.03},
+                        {"floor_stripe_z_m", {0.40, 0.45}}};
+    j["calibration"] = calib;
+    WriteJsonFile(track(json_path), j);
+    summary.metadata = j;
+  } catch (...) {
+    for (const auto& p : written) fs::remove(p, ec);
+    throw;
+  }
+  summary.render_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return summary;
+}
+
+}  // namespace sagitta::synth
