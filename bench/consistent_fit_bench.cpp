@@ -28,14 +28,21 @@ void BM_FitConsistent(benchmark::State& state) {
   o.smoothness_sigma_radps2 = static_cast<double>(state.range(4));
   const Model model(far, Geometry{});
   int iterations = 0;
+  double ceres_s = 0.0, jac_s = 0.0, lin_s = 0.0;
   for (auto _ : state) {
     const ConsistentFitResult r =
         FitConsistent(model, clip.noisy_near, far ? &clip.noisy_far : nullptr, o);
     iterations = r.summary.iterations;
+    ceres_s = r.summary.solve_time_s;
+    jac_s = r.summary.jacobian_time_s;
+    lin_s = r.summary.linear_solver_time_s;
     benchmark::DoNotOptimize(r.model.geometry().near.leg_m);
   }
   state.counters["frames"] = static_cast<double>(clip.noisy_near.rows());
   state.counters["lm_iterations"] = iterations;
+  state.counters["ceres_ms"] = 1e3 * ceres_s;  // Ceres' own wall time of the last run
+  state.counters["eval_ms"] = 1e3 * jac_s;     // of which residual + Jacobian evaluation
+  state.counters["linsolve_ms"] = 1e3 * lin_s;  // of which linear solves
 }
 
 constexpr int kAuto = static_cast<int>(FitLinearSolver::kAuto);
@@ -57,6 +64,9 @@ BENCHMARK(BM_FitConsistent)
     ->Args({10, kSparseCholesky, 1, 0, 0})
     // The paper's 7 segments (9 DOF per frame).
     ->Args({10, kDense, 1, 1, 0})
+    ->Args({10, kDense, 2, 1, 0})
+    ->Args({10, kSparseSchur, 1, 1, 0})
+    ->Args({10, kIterative, 1, 1, 0})
     ->Args({60, kDense, 1, 1, 0})
     // Smoothness prior (poses coupled across frames).
     ->Args({10, kAuto, 1, 0, 100})

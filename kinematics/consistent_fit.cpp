@@ -531,6 +531,12 @@ ConsistentFitResult FitConsistent(const Model& model, const LandmarkTable& near,
     throw InputError("consistent fit: no frame has any valid marker");
   }
   if (prior) {
+    for (std::size_t i = 1; i < n; ++i) {
+      if (!(near.time_s[i] > near.time_s[i - 1])) {
+        throw InputError(Cat("consistent fit: time_s not strictly increasing at row ", i, " (",
+                             near.time_s[i - 1], ", ", near.time_s[i], ")"));
+      }
+    }
     for (std::size_t i = 1; i + 1 < n; ++i) {
       double* q0 = q.col(static_cast<Eigen::Index>(i - 1)).data();
       double* q1 = q.col(static_cast<Eigen::Index>(i)).data();
@@ -672,6 +678,9 @@ ConsistentFitResult FitConsistent(const Model& model, const LandmarkTable& near,
   s.initial_cost = summary.initial_cost;
   s.final_cost = summary.final_cost;
   s.solve_time_s = summary.total_time_in_seconds;
+  s.jacobian_time_s =
+      summary.jacobian_evaluation_time_in_seconds + summary.residual_evaluation_time_in_seconds;
+  s.linear_solver_time_s = summary.linear_solver_time_in_seconds;
   s.converged = summary.termination_type == ceres::CONVERGENCE;
   s.termination = summary.message;
   s.linear_solver = ceres::LinearSolverTypeToString(summary.linear_solver_type_used);

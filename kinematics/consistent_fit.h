@@ -89,6 +89,8 @@ struct ConsistentFitSummary {
   double initial_cost = 0.0;      // Ceres cost at the initial guess (whitened units)
   double final_cost = 0.0;
   double solve_time_s = 0.0;      // Ceres' total time
+  double jacobian_time_s = 0.0;   // of which residual + Jacobian evaluation
+  double linear_solver_time_s = 0.0;  // of which linear solves
   double total_time_s = 0.0;      // FitConsistent wall time (set-up + solve + outputs)
   bool converged = false;         // Ceres reported CONVERGENCE
   std::string termination;        // Ceres' message

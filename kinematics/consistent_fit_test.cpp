@@ -4,6 +4,7 @@
 #include <numbers>
 #include <tuple>
 
+#include <ceres/ceres.h>
 #include <gtest/gtest.h>
 
 #include "core/csv.h"
@@ -170,6 +171,58 @@ TEST(ConsistentFit, RobustLossResistsGrossMarkerErrors) {
   EXPECT_GT(none, 2e-3);
   EXPECT_LT(huber, 0.5 * none);
   EXPECT_LT(cauchy, 1e-3);
+}
+
+// Second method for the per-marker robust loss inside one block per frame: the textbook Ceres
+// formulation with one residual block per marker and the Cauchy LossFunction on it. Its cost at
+// the fit's solution equals the fit's final cost, and solving it from there does not move.
+struct OneMarkerCost {
+  OneMarkerCost(int k, double x, double y, double inv_sigma) : k(k), x(x), y(y), inv(inv_sigma) {}
+  template <typename T>
+  bool operator()(const T* q, const T* near, T* r) const {
+    T pts[2 * kMaxModelPoints];
+    ForwardKinematicsT<T>(near, near, q, false, pts);
+    r[0] = (pts[2 * k] - x) * inv;
+    r[1] = (pts[2 * k + 1] - y) * inv;
+    return true;
+  }
+  int k;
+  double x, y, inv;
+};
+
+TEST(ConsistentFit, PerMarkerLossEqualsOneBlockPerMarker) {
+  auto s = MakeSyntheticGait(PaperTable1Geometry(), false, SyntheticGaitOptions{4.0});
+  for (int i = 5; i < 100; i += 7) s.noisy_near.x[LandmarkIndex(Landmark::kHeel)][i] += 0.05;
+  ConsistentFitOptions o;
+  o.loss = LossType::kCauchy;
+  o.loss_scale = 2.0;
+  o.function_tolerance = 1e-14;
+  o.max_num_iterations = 200;
+  const ConsistentFitResult r = FitConsistent(Model(), s.noisy_near, o);
+  Eigen::MatrixXd q = r.q;
+  auto near = r.model.geometry().NearParams();
+  ceres::Problem problem;
+  for (std::size_t i = 0; i < s.noisy_near.rows(); ++i) {
+    for (int k = 0; k < kNumLandmarks; ++k) {
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<OneMarkerCost, 2, 6, 6>(new OneMarkerCost(
+              k, s.noisy_near.x[k][i], s.noisy_near.y[k][i], 1.0 / o.marker_sigma_m)),
+          new ceres::CauchyLoss(o.loss_scale), q.col(static_cast<Eigen::Index>(i)).data(),
+          near.data());
+    }
+  }
+  double cost = 0.0;
+  problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr, nullptr);
+  EXPECT_NEAR(cost, r.summary.final_cost, 1e-9 * r.summary.final_cost);
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_SCHUR;
+  so.function_tolerance = 1e-14;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  for (int j = 0; j < Geometry::kNearParams; ++j) {
+    EXPECT_NEAR(near[j], r.model.geometry().NearParams()[j], 1e-7) << j;
+  }
+  EXPECT_NEAR(summary.final_cost, r.summary.final_cost, 1e-8 * r.summary.final_cost);
 }
 
 TEST(ConsistentFit, SameInputSameOutput) {
