@@ -153,7 +153,7 @@ void WriteCalibrationFile(const fs::path& path, const CameraModel& model,
     }
     out << "homography" << h;
     out << "world_frame"
-        << "lab frame, metres: walking plane z = 0; x along the walkway to the image's right; "
+        << "lab frame, metres: walking plane z = 0; x along the walkway toward the right of the image; "
            "y up, ground y = 0; z toward the camera. homography maps homogeneous undistorted "
            "pixels (cv::undistortPoints with P = camera_matrix) to (x, y, 1) on z = 0.";
   } else {

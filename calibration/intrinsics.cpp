@@ -57,7 +57,7 @@ namespace {
 bool IsImageFile(const fs::path& p) {
   std::string ext = p.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  static const std::set<std::string> kExt = {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff"};
+  static const std::set<std::string> kExt = {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".pgm", ".ppm"};
   return kExt.count(ext) > 0;
 }
 
@@ -126,7 +126,7 @@ std::vector<ViewRecord> CollectFolderViews(const fs::path& dir, const Intrinsics
   if (ec) throw InputError(Cat(dir.string(), ": cannot list directory: ", ec.message()));
   std::sort(files.begin(), files.end());
   if (files.empty()) {
-    throw InputError(Cat(dir.string(), ": no images (png, jpg, jpeg, bmp, tif, tiff) in the --intrinsics folder"));
+    throw InputError(Cat(dir.string(), ": no images (png, jpg, jpeg, bmp, tif, tiff, pgm, ppm) in the --intrinsics folder"));
   }
   std::vector<ViewRecord> views;
   cv::Size size;

@@ -70,7 +70,7 @@ struct IntrinsicsResult {
   std::vector<std::string> messages; // human-readable notes (dropped views, ...)
 };
 
-// Reads and detects every image (png, jpg, jpeg, bmp, tif, tiff; sorted by name) of `dir`.
+// Reads and detects every image (png, jpg, jpeg, bmp, tif, tiff, pgm, ppm; sorted by name) of `dir`.
 // InputError: no images, an image that cannot be decoded, or images of different sizes.
 std::vector<ViewRecord> CollectFolderViews(const std::filesystem::path& dir, const IntrinsicsOptions& options);
 
