@@ -17,6 +17,7 @@ void ButterworthOptions::Check() const {
   SAGITTA_CHECK_OPTION(pad_samples >= 0, "pad_samples", pad_samples, ">= 0 (0 = automatic)");
   SAGITTA_CHECK_OPTION(end_fit_samples >= 0, "end_fit_samples", end_fit_samples,
                        ">= 0 (0 = automatic)");
+  SAGITTA_CHECK_OPTION(prediction_order >= 1, "prediction_order", prediction_order, ">= 1");
   SAGITTA_CHECK_OPTION(min_run_samples >= 2, "min_run_samples", min_run_samples, ">= 2");
 }
 
@@ -99,10 +100,67 @@ Eigen::Vector3d FitQuadratic(const std::vector<double>& v, int m) {
   return a.colPivHouseholderQr().solve(b);
 }
 
+// Burg's method: AR coefficients a (a[0] = 1) with x[n] ~ -sum_{i=1..p} a[i] x[n-i]. Burg's
+// reflection coefficients are all |k| <= 1, so the predictor is stable and its extrapolation decays
+// instead of blowing up.
+std::vector<double> BurgAr(const std::vector<double>& x, int p) {
+  const int n = static_cast<int>(x.size());
+  std::vector<double> f(x), b(x), a(p + 1, 0.0), prev;
+  a[0] = 1.0;
+  for (int m = 1; m <= p; ++m) {
+    double num = 0.0, den = 0.0;
+    for (int i = m; i < n; ++i) {
+      num += f[i] * b[i - 1];
+      den += f[i] * f[i] + b[i - 1] * b[i - 1];
+    }
+    if (den <= 0.0) break;
+    const double k = -2.0 * num / den;
+    prev = a;
+    for (int i = 1; i <= m; ++i) a[i] = prev[i] + k * prev[m - i];
+    for (int i = n - 1; i >= m; --i) {
+      const double fi = f[i];
+      f[i] = fi + k * b[i - 1];
+      b[i] = b[i - 1] + k * fi;
+    }
+  }
+  return a;
+}
+
+// `pad` samples continuing `head` backward in time (head[0] is the end sample, head[1] the one
+// next to it inward...), in time order: a linear trend fitted to the run plus an AR model of the
+// detrended run, predicting outward.
+std::vector<double> PredictPad(const std::vector<double>& head, int pad, int order) {
+  const int n = static_cast<int>(head.size());
+  // Least-squares line over the run (index k = 0 at the end sample, increasing inward).
+  double sk = 0, sv = 0, skk = 0, skv = 0;
+  for (int k = 0; k < n; ++k) {
+    sk += k;
+    sv += head[k];
+    skk += static_cast<double>(k) * k;
+    skv += k * head[k];
+  }
+  const double slope = (n * skv - sk * sv) / (n * skk - sk * sk);
+  const double icpt = (sv - slope * sk) / n;
+  // Detrended series in prediction order: oldest ... newest = head[n-1] ... head[0].
+  std::vector<double> d(n);
+  for (int k = 0; k < n; ++k) d[n - 1 - k] = head[k] - (icpt + slope * k);
+  const int p = std::clamp(order, 1, std::max(1, n / 3));
+  const std::vector<double> a = BurgAr(d, p);
+  std::vector<double> out(pad);
+  for (int j = 1; j <= pad; ++j) {
+    double v = 0.0;
+    for (int i = 1; i <= p; ++i) v -= a[i] * d[d.size() - i];
+    d.push_back(v);
+    out[pad - j] = v + icpt + slope * (-j);
+  }
+  return out;
+}
+
 // The extension before v[0]: pad values for k = P..1 (in time order). `head` holds the samples
 // starting at the end and running inward.
-std::vector<double> EndPad(const std::vector<double>& head, int pad, PadMode mode, int fit) {
+std::vector<double> EndPad(const std::vector<double>& head, int pad, PadMode mode, int fit, int order) {
   std::vector<double> out(pad);
+  if (mode == PadMode::kPredict) return PredictPad(head, pad, order);
   if (mode == PadMode::kReflectOdd) {
     for (int k = 1; k <= pad; ++k) out[pad - k] = 2.0 * head[0] - head[k];
   } else {
@@ -119,7 +177,7 @@ std::vector<double> FilterRun(const std::vector<double>& run, const BiquadCoeffi
   int pad = o.pad_samples > 0 ? o.pad_samples
                               : std::max(9, static_cast<int>(std::lround(3.0 * fs / o.cutoff_hz)));
   if (o.pad == PadMode::kNone) pad = 0;
-  pad = std::min(pad, n - 1);
+  if (o.pad != PadMode::kPredict) pad = std::min(pad, n - 1);
   int fit = o.end_fit_samples > 0 ? o.end_fit_samples
                                   : std::max(5, static_cast<int>(std::lround(0.5 * fs / o.cutoff_hz)));
   fit = std::min(fit, n);
@@ -127,9 +185,9 @@ std::vector<double> FilterRun(const std::vector<double>& run, const BiquadCoeffi
   std::vector<double> ext;
   ext.reserve(n + 2 * pad);
   if (pad > 0) {
-    const std::vector<double> front = EndPad(run, pad, o.pad, fit);
+    const std::vector<double> front = EndPad(run, pad, o.pad, fit, o.prediction_order);
     std::vector<double> rev(run.rbegin(), run.rend());
-    std::vector<double> back = EndPad(rev, pad, o.pad, fit);
+    std::vector<double> back = EndPad(rev, pad, o.pad, fit, o.prediction_order);
     std::reverse(back.begin(), back.end());
     ext.insert(ext.end(), front.begin(), front.end());
     ext.insert(ext.end(), run.begin(), run.end());

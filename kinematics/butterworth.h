@@ -26,25 +26,35 @@ enum class PadMode {
   kReflectOdd,
   // Odd reflection about a least-squares quadratic fitted to the first (last) `end_fit_samples`
   // samples: x[-k] = q(-k) - (x[k] - q(k)). Keeps value, slope AND curvature of the local trend
-  // continuous at the end while reflecting the noise oddly (default: best ends on Winter's data,
-  // see kinematics/winter_test.cpp).
+  // continuous at the end while reflecting the noise oddly (exact for polynomial trends up to
+  // quadratic, but the curvature of a few noisy samples is poorly determined and is amplified far
+  // into the pad).
   kReflectOddQuadratic,
   // No padding (the filter starts from steady state at the first sample).
   kNone,
+  // Linear prediction: a straight line fitted to the run plus a Burg AR model (order
+  // prediction_order) of the detrended run, extrapolated outward. Continues the quasi-periodic
+  // motion of gait past the ends (default: by far the best end accelerations on Winter's trial,
+  // see kinematics/winter_test.cpp and docs/kinematics.md).
+  kPredict,
 };
 
 struct ButterworthOptions {
   // Requested -3 dB cut-off of the whole (double-pass) filter, Hz. Must be > 0 and < Nyquist.
   double cutoff_hz = 6.0;
   // End extension, see PadMode.
-  PadMode pad = PadMode::kReflectOddQuadratic;
+  PadMode pad = PadMode::kPredict;
   // Samples added at each end; 0 = automatic: round(3 * sample_rate / cutoff) (3 periods of the
   // cut-off: the start-up transient from the steady-state initial conditions has decayed by
-  // about 1e-7 by the time the data begin), at least 9. Clamped to run length - 1 (a reflection cannot be longer than the run).
+  // about 1e-7 by the time the data begin), at least 9. The reflections are clamped to run
+  // length - 1 (a reflection cannot be longer than the run).
   int pad_samples = 0;
   // Samples used for the local quadratic of kReflectOddQuadratic; 0 = automatic:
   // round(0.5 * sample_rate / cutoff), at least 5 (clamped to the run length).
   int end_fit_samples = 0;
+  // AR order of kPredict (clamped to a third of the run length). 12 models the ~6 harmonics of
+  // a stride below 6 Hz; on Winter's trial orders 8-12 give the best end accelerations.
+  int prediction_order = 12;
   // Valid runs (between NaN gaps) shorter than this are not filtered: returned as NaN and
   // counted in FilterReport::short_runs. At least 2.
   int min_run_samples = 4;

@@ -84,6 +84,7 @@ TEST(Butterworth, EndsOfQuadraticTrendArePreserved) {
   }
   ButterworthOptions o;
   o.cutoff_hz = fc;
+  o.pad = PadMode::kReflectOddQuadratic;
   const std::vector<double> q = ButterworthFiltFilt(x, fs, o);
   o.pad = PadMode::kReflectOdd;
   const std::vector<double> r = ButterworthFiltFilt(x, fs, o);
@@ -95,6 +96,34 @@ TEST(Butterworth, EndsOfQuadraticTrendArePreserved) {
   const double acc_r = (r[0] - 2 * r[1] + r[2]) * fs * fs;
   EXPECT_NEAR(acc_q, 5.0, 1e-2);
   EXPECT_GT(std::abs(acc_r - 5.0), 1.0);  // plain odd reflection: visibly wrong at the end
+}
+
+// A short gait-like trial (1.5 s at 70 Hz: trend + two harmonics well below the cut-off): the
+// default linear-prediction padding keeps the end samples' value and acceleration, where odd
+// reflection forces the acceleration toward 0 at the ends.
+TEST(Butterworth, PredictionPaddingKeepsEndAccelerations) {
+  const double fs = 70, fc = 6;
+  const double w1 = 2 * kPi * 0.9, w2 = 2 * kPi * 1.8;
+  std::vector<double> x(106), acc(106);
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const double t = i / fs;
+    x[i] = 0.5 + 1.3 * t + 0.10 * std::sin(w1 * t + 0.4) + 0.03 * std::sin(w2 * t + 1.0);
+    acc[i] = -0.10 * w1 * w1 * std::sin(w1 * t + 0.4) - 0.03 * w2 * w2 * std::sin(w2 * t + 1.0);
+  }
+  ButterworthOptions o;
+  o.cutoff_hz = fc;
+  const std::vector<double> p = ButterworthFiltFilt(x, fs, o);
+  o.pad = PadMode::kReflectOdd;
+  const std::vector<double> r = ButterworthFiltFilt(x, fs, o);
+  auto acc_at = [&](const std::vector<double>& y, std::size_t i) { return (y[i - 1] - 2 * y[i] + y[i + 1]) * fs * fs; };
+  const double amp = 0.10 * w1 * w1 + 0.03 * w2 * w2;  // peak acceleration, m/s^2
+  for (std::size_t i : {std::size_t{1}, x.size() - 2}) {
+    // The filter itself attenuates these harmonics by < 1%; the rest is the padding's.
+    EXPECT_NEAR(p[i], x[i], 5e-4) << i;
+    EXPECT_LT(std::abs(acc_at(p, i) - acc[i]), 0.05 * amp) << i;
+    EXPECT_GT(std::abs(acc_at(r, i) - acc[i]), 2 * std::abs(acc_at(p, i) - acc[i])) << i;
+  }
+  for (std::size_t i : {std::size_t{0}, x.size() - 1}) EXPECT_NEAR(p[i], x[i], 5e-4) << i;
 }
 
 TEST(Butterworth, GapsAreNeverCrossed) {

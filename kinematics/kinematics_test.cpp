@@ -1,0 +1,322 @@
+// The kinematics pipeline on synthetic motion with analytic kinematics (no noise): segment angles,
+// angular velocities / accelerations and CM accelerations against the closed-form derivatives;
+// walking-direction mirroring; missing segments; subject-file parameters; files round trip; bad
+// input.
+#include "kinematics/kinematics.h"
+
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+#include "core/io.h"
+
+namespace sagitta {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+// A planar chain: hip moving forward, four segments with sinusoidal angles (0.9 Hz stride and its
+// 2nd harmonic). Angles of the axes of docs/conventions.md.
+struct Motion {
+  double fs = 100.0, seconds = 3.0;
+  static constexpr double w = 2 * kPi * 0.9;
+  // angle(t) = c + a1 sin(w t + p1) + a2 sin(2 w t + p2)
+  struct Ang {
+    double c, a1, p1, a2, p2;
+    double v(double t) const { return c + a1 * std::sin(w * t + p1) + a2 * std::sin(2 * w * t + p2); }
+    double d(double t) const { return a1 * w * std::cos(w * t + p1) + 2 * w * a2 * std::cos(2 * w * t + p2); }
+    double dd(double t) const { return -a1 * w * w * std::sin(w * t + p1) - 4 * w * w * a2 * std::sin(2 * w * t + p2); }
+  };
+  Ang hat{1.50, 0.03, 0.2, 0.01, 0.0}, thigh{1.57, 0.35, 0.0, 0.05, 1.0}, leg{1.30, 0.45, -0.8, 0.10, 0.3},
+      foot{0.10, 0.30, -1.2, 0.08, 0.5};
+  double l_hat = 0.5, l_thigh = 0.42, l_leg = 0.41, heel_back = 0.05, heel_down = 0.06, foot_len = 0.20;
+
+  // Positions of every landmark and analytic second derivatives, by forward kinematics.
+  struct P {
+    Eigen::Vector2d p, a;
+  };
+  std::map<std::string, P> At(double t) const {
+    auto u = [](double th) -> Eigen::Vector2d { return Eigen::Vector2d(std::cos(th), std::sin(th)); };
+    auto up = [](double th) -> Eigen::Vector2d { return Eigen::Vector2d(-std::sin(th), std::cos(th)); };
+    // Second derivative of L u(theta): L (theta'' up - theta'^2 u).
+    auto acc = [&](const Ang& g, double L) -> Eigen::Vector2d { return L * (g.dd(t) * up(g.v(t)) - g.d(t) * g.d(t) * u(g.v(t))); };
+    std::map<std::string, P> m;
+    const double wh = 2 * kPi * 1.8;
+    const Eigen::Vector2d hip(0.3 + 1.2 * t + 0.02 * std::sin(w * t), 0.90 + 0.01 * std::sin(wh * t));
+    const Eigen::Vector2d hip_a(-0.02 * w * w * std::sin(w * t), -0.01 * wh * wh * std::sin(wh * t));
+    m["trochanter"] = {hip, hip_a};
+    m["shoulder"] = {hip + l_hat * u(hat.v(t)), hip_a + acc(hat, l_hat)};
+    m["condyle"] = {hip - l_thigh * u(thigh.v(t)), hip_a - acc(thigh, l_thigh)};
+    const P& k = m["condyle"];
+    m["malleolus"] = {k.p - l_leg * u(leg.v(t)), k.a - acc(leg, l_leg)};
+    const P& a = m["malleolus"];
+    // Heel: a fixed point of the foot; metatarsal = heel + foot_len u(foot angle).
+    const double th = foot.v(t);
+    const Eigen::Vector2d off = -heel_back * u(th) - heel_down * up(th);
+    const Eigen::Vector2d off_a = -heel_back * (foot.dd(t) * up(th) - foot.d(t) * foot.d(t) * u(th)) -
+                                  heel_down * (-foot.dd(t) * u(th) - foot.d(t) * foot.d(t) * up(th));
+    m["heel"] = {a.p + off, a.a + off_a};
+    m["metatarsal"] = {m["heel"].p + foot_len * u(th), m["heel"].a + acc(foot, foot_len)};
+    return m;
+  }
+
+  LandmarkTable Table(bool mirror = false) const {
+    LandmarkTable t;
+    t.unit = "m";
+    const int n = static_cast<int>(seconds * fs) + 1;
+    for (int i = 0; i < n; ++i) {
+      t.frame.push_back(i);
+      t.time_s.push_back(i / fs);
+      const auto m = At(i / fs);
+      for (Landmark l : kAllLandmarks) {
+        const P& p = m.at(std::string(LandmarkName(l)));
+        t.x[LandmarkIndex(l)].push_back(mirror ? -p.p.x() : p.p.x());
+        t.y[LandmarkIndex(l)].push_back(p.p.y());
+      }
+    }
+    return t;
+  }
+};
+
+Subject Mass(double kg) {
+  Subject s;
+  s.mass_kg = kg;
+  return s;
+}
+
+KinematicsOptions Opt() {
+  KinematicsOptions o;
+  o.cutoff_hz = 10.0;  // the motion has nothing above 1.8 Hz
+  o.consistent_fit = false;
+  return o;
+}
+
+TEST(Kinematics, AnalyticSegmentAndCentreOfMassKinematics) {
+  const Motion mo;
+  const KinematicsResult r = ComputeKinematics(mo.Table(), Mass(70.0), Opt());
+  ASSERT_EQ(r.walking_direction, "left_to_right");
+  ASSERT_TRUE(r.missing.empty());
+  const std::map<std::string, const Motion::Ang*> ang = {
+      {"hat", &mo.hat}, {"thigh", &mo.thigh}, {"leg", &mo.leg}, {"foot", &mo.foot}};
+  const std::size_t n = r.time_s.size();
+  for (const auto& [name, g] : ang) {
+    const SegmentKinematics& k = r.segments.at(name);
+    double e_th = 0, e_w = 0, e_a = 0, amp_w = 0, amp_a = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double t = r.time_s[i];
+      e_th = std::max(e_th, std::abs(k.angle_rad[i] - g->v(t)));
+      e_w = std::max(e_w, std::abs(k.omega_radps[i] - g->d(t)));
+      e_a = std::max(e_a, std::abs(k.alpha_radps2[i] - g->dd(t)));
+      amp_w = std::max(amp_w, std::abs(g->d(t)));
+      amp_a = std::max(amp_a, std::abs(g->dd(t)));
+    }
+    // Every frame, ends included.
+    EXPECT_LT(e_th * 180 / kPi, 0.05) << name;
+    EXPECT_LT(e_w / amp_w, 0.01) << name;
+    EXPECT_LT(e_a / amp_a, 0.03) << name;
+  }
+  // CM accelerations: thigh CM at 0.433 of trochanter -> condyle (Winter's table).
+  const SegmentModel& th = r.model.at("thigh");
+  EXPECT_NEAR(th.length_m, mo.l_thigh, 1e-6);
+  EXPECT_NEAR(th.mass_kg, 7.0, 1e-12);
+  EXPECT_NEAR(th.com_from_proximal_m, 0.433 * mo.l_thigh, 1e-6);
+  EXPECT_NEAR(th.inertia_kgm2, 7.0 * std::pow(0.323 * mo.l_thigh, 2), 1e-6);
+  EXPECT_EQ(th.source, "winter2009");
+  double e = 0, amp = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto m = mo.At(r.time_s[i]);
+    const Eigen::Vector2d a = m.at("trochanter").a + 0.433 * (m.at("condyle").a - m.at("trochanter").a);
+    e = std::max(e, (r.segments.at("thigh").com_a_mps2[i] - a).norm());
+    amp = std::max(amp, a.norm());
+  }
+  EXPECT_LT(e / amp, 0.03);
+  // Joint angles, conventions.md.
+  for (std::size_t i = 0; i < n; i += 37) {
+    const double t = r.time_s[i];
+    EXPECT_NEAR(r.joint_angles_rad.at("hip_flexion")[i], mo.thigh.v(t) - mo.hat.v(t), 1e-3);
+    EXPECT_NEAR(r.joint_angles_rad.at("knee_flexion")[i], mo.thigh.v(t) - mo.leg.v(t), 1e-3);
+    EXPECT_NEAR(r.joint_angles_rad.at("ankle_dorsiflexion")[i], mo.foot.v(t) - mo.leg.v(t) + kPi / 2, 1e-3);
+  }
+}
+
+// Right -> left in the lab: detected, mirrored, and the walking-frame results are the same.
+TEST(Kinematics, RightToLeftIsMirroredToTheWalkingFrame) {
+  const Motion mo;
+  const KinematicsResult a = ComputeKinematics(mo.Table(false), Mass(70.0), Opt());
+  const KinematicsResult b = ComputeKinematics(mo.Table(true), Mass(70.0), Opt());
+  EXPECT_EQ(b.walking_direction, "right_to_left");
+  for (const char* s : {"hat", "thigh", "leg", "foot"}) {
+    for (std::size_t i = 0; i < a.time_s.size(); ++i) {
+      ASSERT_NEAR(a.segments.at(s).angle_rad[i], b.segments.at(s).angle_rad[i], 1e-9) << s << " " << i;
+      ASSERT_NEAR(a.segments.at(s).com_a_mps2[i].x(), b.segments.at(s).com_a_mps2[i].x(), 1e-6) << s << " " << i;
+    }
+  }
+  for (std::size_t i = 0; i < a.time_s.size(); ++i) {
+    ASSERT_NEAR(a.landmarks_m.x[1][i], b.landmarks_m.x[1][i], 1e-9);
+  }
+}
+
+TEST(Kinematics, MissingLandmarksAreReportedNotInvented) {
+  const Motion mo;
+  LandmarkTable t = mo.Table();
+  t.x[LandmarkIndex(Landmark::kShoulder)].clear();
+  t.y[LandmarkIndex(Landmark::kShoulder)].clear();
+  // A gap in the heel: the foot is NaN there, not interpolated.
+  for (int i = 100; i < 120; ++i) t.x[LandmarkIndex(Landmark::kHeel)][i] = t.y[LandmarkIndex(Landmark::kHeel)][i] = NAN;
+  const KinematicsResult r = ComputeKinematics(t, Mass(70.0), Opt());
+  ASSERT_EQ(r.missing.size(), 1u);
+  EXPECT_EQ(r.missing[0].name, "hat");
+  EXPECT_NE(r.missing[0].reason.find("shoulder"), std::string::npos);
+  EXPECT_EQ(r.model.count("hat"), 0u);
+  EXPECT_TRUE(std::isnan(r.joint_angles_rad.at("hip_flexion")[50]));
+  EXPECT_TRUE(std::isfinite(r.joint_angles_rad.at("knee_flexion")[50]));
+  EXPECT_TRUE(std::isnan(r.segments.at("foot").angle_rad[110]));
+  EXPECT_TRUE(std::isfinite(r.segments.at("foot").angle_rad[99]));
+  EXPECT_TRUE(std::isfinite(r.segments.at("foot").angle_rad[120]));
+  // The angle after the gap is still right (each run filtered and splined on its own).
+  EXPECT_NEAR(r.segments.at("foot").angle_rad[150], mo.foot.v(1.5), 1e-3);
+}
+
+// The subject file's explicit parameters replace the table (the method paper's Table 1 style,
+// CM beyond the proximal end for the ½HAT).
+TEST(Kinematics, SubjectSegmentsOverrideTheTable) {
+  const Motion mo;
+  Subject s = Mass(56.7);
+  SegmentParameters hat;
+  hat.proximal = "shoulder";
+  hat.distal = "trochanter";
+  hat.length_m = 0.2575;
+  hat.mass_kg = 19.2213;
+  hat.com_from_proximal_m = -0.0355;
+  hat.inertia_kgm2 = 1.03923;
+  s.segments["hat"] = hat;
+  SegmentParameters th;
+  th.proximal = "trochanter";
+  th.distal = "condyle";
+  th.mass_kg = 6.0;
+  s.segments["thigh"] = th;
+  const KinematicsResult r = ComputeKinematics(mo.Table(), s, Opt());
+  const SegmentModel& h = r.model.at("hat");
+  EXPECT_EQ(h.source, "subject");
+  EXPECT_DOUBLE_EQ(h.mass_kg, 19.2213);
+  EXPECT_DOUBLE_EQ(h.com_from_proximal_m, -0.0355);
+  EXPECT_DOUBLE_EQ(h.inertia_kgm2, 1.03923);
+  // The CM lies 0.0355/0.2575 of the shoulder-trochanter vector beyond the shoulder.
+  const auto m = mo.At(r.time_s[10]);
+  const Eigen::Vector2d sh = m.at("shoulder").p, tr = m.at("trochanter").p;
+  EXPECT_LT((r.segments.at("hat").com_m[10] - (sh - 0.0355 / 0.2575 * (tr - sh))).norm(), 1e-5);
+  const SegmentModel& t = r.model.at("thigh");
+  EXPECT_DOUBLE_EQ(t.mass_kg, 6.0);
+  EXPECT_NEAR(t.inertia_kgm2, 6.0 * std::pow(0.323 * mo.l_thigh, 2), 1e-6);  // table radius of gyration
+  EXPECT_EQ(t.source, "subject(mass_kg)+winter2009");
+
+  SegmentParameters bad;
+  bad.proximal = "elbow";
+  bad.distal = "wrist";
+  s.segments["arm"] = bad;
+  EXPECT_THROW(ComputeKinematics(mo.Table(), s, Opt()), InputError);
+}
+
+TEST(Kinematics, FilesRoundTrip) {
+  const Motion mo;
+  const KinematicsResult r = ComputeKinematics(mo.Table(), Mass(70.0), Opt());
+  const std::filesystem::path dir = std::filesystem::path(SAGITTA_BINARY_DIR) / "kinematics_test_roundtrip";
+  std::filesystem::remove_all(dir);
+  WriteKinematicsDir(dir, r);
+  for (const char* f : {"landmarks_m.csv", "segments.csv", "angles.csv", "cycles.csv", "residuals.csv", "kinematics.json"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
+  }
+  const KinematicsResult b = ReadKinematicsDir(dir);
+  EXPECT_EQ(b.walking_direction, r.walking_direction);
+  EXPECT_NEAR(b.sample_rate_hz, r.sample_rate_hz, 1e-9);
+  ASSERT_EQ(b.model.size(), r.model.size());
+  for (const auto& [name, m] : r.model) {
+    const SegmentModel& c = b.model.at(name);
+    EXPECT_EQ(c.proximal, m.proximal);
+    EXPECT_NEAR(c.length_m, m.length_m, 1e-12);
+    EXPECT_NEAR(c.inertia_kgm2, m.inertia_kgm2, 1e-12);
+    const SegmentKinematics &k1 = r.segments.at(name), &k2 = b.segments.at(name);
+    for (std::size_t i = 0; i < r.time_s.size(); ++i) {
+      ASSERT_NEAR(k1.angle_rad[i], k2.angle_rad[i], 1e-8);
+      ASSERT_NEAR(k1.alpha_radps2[i], k2.alpha_radps2[i], 1e-6 * (1 + std::abs(k1.alpha_radps2[i])));
+      ASSERT_NEAR((k1.com_a_mps2[i] - k2.com_a_mps2[i]).norm(), 0.0, 1e-6 * (1 + k1.com_a_mps2[i].norm()));
+    }
+  }
+  EXPECT_EQ(b.events.size(), r.events.size());
+  for (std::size_t i = 0; i < r.time_s.size(); ++i) {
+    ASSERT_NEAR(b.joint_angles_rad.at("knee_flexion")[i], r.joint_angles_rad.at("knee_flexion")[i], 1e-8);
+  }
+  // A directory without kinematics.json is not a kinematics output.
+  std::filesystem::remove(dir / "kinematics.json");
+  EXPECT_THROW(ReadKinematicsDir(dir), InputError);
+}
+
+TEST(Kinematics, EventsFromForcesAndCycles) {
+  const Motion mo;
+  // Stance from 0.5 s to 1.1 s: fy a half-sine of 700 N (1000 Hz).
+  std::vector<double> t, fy;
+  for (int i = 0; i <= 3000; ++i) {
+    t.push_back(i / 1000.0);
+    const double s = (t.back() - 0.5) / 0.6;
+    fy.push_back(s > 0 && s < 1 ? 700 * std::sin(kPi * s) : 0.0);
+  }
+  TimeSeries f(t);
+  f.AddColumn("fx_N", std::vector<double>(t.size(), 0.0));
+  f.AddColumn("fy_N", fy);
+  f.AddColumn("cop_x_m", std::vector<double>(t.size(), 1.0));
+  KinematicsOptions o = Opt();
+  const KinematicsResult r = ComputeKinematics(mo.Table(), Mass(70.0), o, &f);
+  std::vector<GaitEvent> fe;
+  for (const auto& e : r.events) {
+    if (e.source == "forces") fe.push_back(e);
+  }
+  ASSERT_EQ(fe.size(), 2u);
+  // 20 N threshold of a 700 N half sine of 0.6 s: asin(20/700) * 0.6 / pi = 5.5 ms after contact.
+  const double d = std::asin(20.0 / 700.0) * 0.6 / kPi;
+  EXPECT_EQ(fe[0].type, "heel_strike");
+  EXPECT_NEAR(fe[0].time_s, 0.5 + d, 1e-4);
+  EXPECT_EQ(fe[0].frame, 51);
+  EXPECT_EQ(fe[1].type, "toe_off");
+  EXPECT_NEAR(fe[1].time_s, 1.1 - d, 1e-4);
+  // Kinematic heel strikes of this periodic motion are 1/0.9 s apart; a cycle spans two of them.
+  std::vector<double> hs;
+  for (const auto& e : r.events) {
+    if (e.source == "kinematics" && e.type == "heel_strike") hs.push_back(e.time_s);
+  }
+  ASSERT_GE(hs.size(), 2u);
+  EXPECT_NEAR(hs[1] - hs[0], 1 / 0.9, 0.02);
+  ASSERT_EQ(r.cycles.size(), hs.size() - 1);
+  const auto& c = r.cycles[0];
+  ASSERT_EQ(c.percent.size(), 101u);
+  // The knee curve at 50 % is the knee angle at the cycle's middle time.
+  const double tm = 0.5 * (c.start_s + c.end_s);
+  EXPECT_NEAR(c.curves_deg.at("knee_flexion_deg")[50], (mo.thigh.v(tm) - mo.leg.v(tm)) * 180 / kPi, 0.05);
+}
+
+TEST(Kinematics, BadInputIsAnInputError) {
+  const Motion mo;
+  LandmarkTable px = mo.Table();
+  px.unit = "px";
+  EXPECT_THROW(ComputeKinematics(px, Mass(70.0), Opt()), InputError);
+  LandmarkTable jitter = mo.Table();
+  jitter.time_s[10] += 0.004;  // 0.4 dt off the grid
+  EXPECT_THROW(ComputeKinematics(jitter, Mass(70.0), Opt()), InputError);
+  KinematicsOptions o = Opt();
+  o.cutoff_hz = 60.0;  // above Nyquist (50 Hz)
+  try {
+    ComputeKinematics(mo.Table(), Mass(70.0), o);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("Nyquist"), std::string::npos);
+  }
+  EXPECT_THROW(ColumnMap::Parse("ribcage=elbow"), InputError);
+  EXPECT_THROW(ColumnMap::Parse("ribcage"), InputError);
+  EXPECT_THROW(ColumnMap::Parse("a=heel,b=heel"), InputError);
+  EXPECT_EQ(ColumnMap::Parse("ribcage=shoulder,hip=trochanter").rename.at("hip"), "trochanter");
+}
+
+}  // namespace
+}  // namespace sagitta
