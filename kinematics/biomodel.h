@@ -147,47 +147,46 @@ Geometry PaperTable1Geometry();
 
 // ---------------------------------------------------------------------------------------------
 // Forward kinematics, templated so that Ceres' autodiff can differentiate it.
+// One leg from the hip: leg = LegGeometry's 5 constants [thigh, leg, heel, metatarsal,
+// foot_angle]; out = x, y of condyle, malleolus, heel, metatarsal (8 values), metres.
+template <typename T>
+void LegForwardKinematicsT(const T* leg, const T& x_hip, const T& y_hip, const T& th_thigh,
+                           const T& th_leg, const T& th_foot, T* out) {
+  using std::atan2;
+  using std::cos;
+  using std::sin;
+  // The thigh axis points condyle -> trochanter, so the condyle lies at hip - L_thigh
+  // u(th_thigh); likewise the malleolus at knee - L_leg u(th_leg).
+  out[0] = x_hip - leg[0] * cos(th_thigh);
+  out[1] = y_hip - leg[0] * sin(th_thigh);
+  out[2] = out[0] - leg[1] * cos(th_leg);
+  out[3] = out[1] - leg[1] * sin(th_leg);
+  const T& a = leg[2];
+  const T& b = leg[3];
+  const T& gamma = leg[4];
+  const T beta = atan2(b * sin(gamma), b * cos(gamma) - a);
+  const T th_heel = th_foot - beta;
+  const T th_met = th_heel + gamma;
+  out[4] = out[2] + a * cos(th_heel);
+  out[5] = out[3] + a * sin(th_heel);
+  out[6] = out[2] + b * cos(th_met);
+  out[7] = out[3] + b * sin(th_met);
+}
+
+// The whole model.
 //   near: Geometry::kNearParams values, far: kFarParams values (ignored unless with_far).
 //   q: nq values as above. points: out, 2 * num_points values (x, y per ModelPoint), metres.
 template <typename T>
 void ForwardKinematicsT(const T* near, const T* far, const T* q, bool with_far, T* points) {
-  using std::atan2;
   using std::cos;
   using std::sin;
-  const T& x_hip = q[0];
-  const T& y_hip = q[1];
-  auto put = [points](ModelPoint p, const T& x, const T& y) {
-    points[2 * static_cast<int>(p)] = x;
-    points[2 * static_cast<int>(p) + 1] = y;
-  };
-  // ½HAT: shoulder = hip + L_hat u(th_hat).
-  put(ModelPoint::kTrochanter, x_hip, y_hip);
-  put(ModelPoint::kShoulder, x_hip + near[0] * cos(q[2]), y_hip + near[0] * sin(q[2]));
-  // A leg from the hip: the thigh axis points condyle -> trochanter, so the condyle lies at
-  // hip - L_thigh u(th_thigh); likewise the malleolus at knee - L_leg u(th_leg).
-  auto leg = [&](const T* g, const T& th_thigh, const T& th_leg, const T& th_foot, ModelPoint knee,
-                 ModelPoint ankle, ModelPoint heel, ModelPoint met) {
-    const T kx = x_hip - g[0] * cos(th_thigh);
-    const T ky = y_hip - g[0] * sin(th_thigh);
-    const T ax = kx - g[1] * cos(th_leg);
-    const T ay = ky - g[1] * sin(th_leg);
-    const T& a = g[2];
-    const T& b = g[3];
-    const T& gamma = g[4];
-    const T beta = atan2(b * sin(gamma), b * cos(gamma) - a);
-    const T th_heel = th_foot - beta;
-    const T th_met = th_heel + gamma;
-    put(knee, kx, ky);
-    put(ankle, ax, ay);
-    put(heel, ax + a * cos(th_heel), ay + a * sin(th_heel));
-    put(met, ax + b * cos(th_met), ay + b * sin(th_met));
-  };
-  leg(near + 1, q[3], q[4], q[5], ModelPoint::kCondyle, ModelPoint::kMalleolus, ModelPoint::kHeel,
-      ModelPoint::kMetatarsal);
-  if (with_far) {
-    leg(far, q[6], q[7], q[8], ModelPoint::kFarCondyle, ModelPoint::kFarMalleolus,
-        ModelPoint::kFarHeel, ModelPoint::kFarMetatarsal);
-  }
+  // ½HAT: trochanter = hip, shoulder = hip + L_hat u(th_hat).
+  points[0] = q[0] + near[0] * cos(q[2]);
+  points[1] = q[1] + near[0] * sin(q[2]);
+  points[2] = q[0];
+  points[3] = q[1];
+  LegForwardKinematicsT(near + 1, q[0], q[1], q[3], q[4], q[5], points + 4);
+  if (with_far) LegForwardKinematicsT(far, q[0], q[1], q[6], q[7], q[8], points + 12);
 }
 
 // Model points of configuration q (dim model.nq()), one column per ModelPoint (2 x num_points), m.

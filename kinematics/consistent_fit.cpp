@@ -59,62 +59,69 @@ void RobustifyMarker(const ceres::LossFunction* loss, T* rx, T* ry) {
 }
 
 // ---- Cost functors ----------------------------------------------------------------------------
-// One frame's markers. kFar: with the far leg (q dim 9, 10 points) or not (q dim 6, 6 points).
-template <bool kFar>
-struct FrameMarkerCost {
-  static constexpr int kPoints = kFar ? kMaxModelPoints : 6;
-  static constexpr int kResiduals = 2 * kPoints;
-  static constexpr int kNq = kFar ? 9 : 6;
-
-  FrameMarkerCost(const double* measured, const bool* present, double inv_sigma,
+// Whitened, robustified residuals of kPoints predicted points against one frame's measurements.
+template <int kPoints>
+struct MarkerResiduals {
+  MarkerResiduals(const double* measured, const bool* present, double inv_sigma,
                   const ceres::LossFunction* loss)
-      : inv_sigma_(inv_sigma), loss_(loss) {
-    std::copy(measured, measured + 2 * kPoints, measured_.begin());
-    std::copy(present, present + kPoints, present_.begin());
+      : inv_sigma(inv_sigma), loss(loss) {
+    std::copy(measured, measured + 2 * kPoints, this->measured.begin());
+    std::copy(present, present + kPoints, this->present.begin());
   }
-
   template <typename T>
-  bool Residuals(const T* q, const T* near, const T* far, T* r) const {
-    T points[2 * kMaxModelPoints];
-    ForwardKinematicsT<T>(near, far, q, kFar, points);
+  void operator()(const T* points, T* r) const {
     for (int k = 0; k < kPoints; ++k) {
-      if (!present_[k]) {
+      if (!present[k]) {
         r[2 * k] = T(0.0);
         r[2 * k + 1] = T(0.0);
         continue;
       }
-      r[2 * k] = (points[2 * k] - measured_[2 * k]) * inv_sigma_;
-      r[2 * k + 1] = (points[2 * k + 1] - measured_[2 * k + 1]) * inv_sigma_;
-      RobustifyMarker(loss_, &r[2 * k], &r[2 * k + 1]);
+      r[2 * k] = (points[2 * k] - measured[2 * k]) * inv_sigma;
+      r[2 * k + 1] = (points[2 * k + 1] - measured[2 * k + 1]) * inv_sigma;
+      RobustifyMarker(loss, &r[2 * k], &r[2 * k + 1]);
     }
-    return true;
   }
+  std::array<double, 2 * kPoints> measured;
+  std::array<bool, kPoints> present;
+  double inv_sigma;
+  const ceres::LossFunction* loss;  // not owned; outlives the problem
+};
+
+// One frame's six near-side markers: blocks q (kNq = 6, or 9 with the far leg, whose far angles
+// it does not use) and the near geometry.
+template <int kNq>
+struct NearFrameCost {
   template <typename T>
   bool operator()(const T* q, const T* near, T* r) const {
-    return Residuals<T>(q, near, nullptr, r);
+    T points[2 * kNumLandmarks];
+    ForwardKinematicsT<T>(near, nullptr, q, false, points);
+    res(points, r);
+    return true;
   }
+  static ceres::CostFunction* Create(const MarkerResiduals<kNumLandmarks>& res) {
+    return new ceres::AutoDiffCostFunction<NearFrameCost, 2 * kNumLandmarks, kNq,
+                                           Geometry::kNearParams>(new NearFrameCost{res});
+  }
+  MarkerResiduals<kNumLandmarks> res;
+};
+
+// One frame's four far-leg markers: blocks q (9) and the far geometry. A separate block from the
+// near markers because its Jacobian then has 14 instead of 20 columns (one 20-column block was
+// measured 3-4x slower to evaluate).
+struct FarFrameCost {
+  static constexpr int kPoints = kMaxModelPoints - kNumLandmarks;
   template <typename T>
-  bool operator()(const T* q, const T* near, const T* far, T* r) const {
-    return Residuals<T>(q, near, far, r);
+  bool operator()(const T* q, const T* far, T* r) const {
+    T points[2 * kPoints];
+    LegForwardKinematicsT<T>(far, q[0], q[1], q[6], q[7], q[8], points);
+    res(points, r);
+    return true;
   }
-
-  static ceres::CostFunction* Create(const double* measured, const bool* present, double inv_sigma,
-                                     const ceres::LossFunction* loss) {
-    if constexpr (kFar) {
-      return new ceres::AutoDiffCostFunction<FrameMarkerCost, kResiduals, kNq,
-                                             Geometry::kNearParams, Geometry::kFarParams>(
-          new FrameMarkerCost(measured, present, inv_sigma, loss));
-    } else {
-      return new ceres::AutoDiffCostFunction<FrameMarkerCost, kResiduals, kNq,
-                                             Geometry::kNearParams>(
-          new FrameMarkerCost(measured, present, inv_sigma, loss));
-    }
+  static ceres::CostFunction* Create(const MarkerResiduals<kPoints>& res) {
+    return new ceres::AutoDiffCostFunction<FarFrameCost, 2 * kPoints, 9, Geometry::kFarParams>(
+        new FarFrameCost{res});
   }
-
-  std::array<double, 2 * kPoints> measured_;
-  std::array<bool, kPoints> present_;
-  double inv_sigma_;
-  const ceres::LossFunction* loss_;  // not owned; outlives the problem
+  MarkerResiduals<kPoints> res;
 };
 
 // Second divided difference of each segment angle over three consecutive frames, whitened.
@@ -332,36 +339,41 @@ Eigen::MatrixXd InitialPoses(const Model& model, const Measurements& m,
   return q;
 }
 
-// Coordinates of q each model point depends on (root x, y plus the chain of segment angles).
-std::vector<int> PointDependencies(ModelPoint p) {
-  switch (p) {
-    case ModelPoint::kShoulder: return {0, 1, 2};
-    case ModelPoint::kTrochanter: return {0, 1};
-    case ModelPoint::kCondyle: return {0, 1, 3};
-    case ModelPoint::kMalleolus: return {0, 1, 3, 4};
-    case ModelPoint::kHeel:
-    case ModelPoint::kMetatarsal: return {0, 1, 3, 4, 5};
-    case ModelPoint::kFarCondyle: return {0, 1, 6};
-    case ModelPoint::kFarMalleolus: return {0, 1, 6, 7};
-    case ModelPoint::kFarHeel:
-    case ModelPoint::kFarMetatarsal: return {0, 1, 6, 7, 8};
-  }
-  return {};
-}
+// Coordinates of q each model point depends on (root x, y plus the chain of segment angles), in
+// ModelPoint order; -1 ends a list.
+constexpr int kPointDependencies[kMaxModelPoints][6] = {
+    {0, 1, 2, -1},           // shoulder
+    {0, 1, -1},              // trochanter
+    {0, 1, 3, -1},           // condyle
+    {0, 1, 3, 4, -1},        // malleolus
+    {0, 1, 3, 4, 5, -1},     // heel
+    {0, 1, 3, 4, 5, -1},     // metatarsal
+    {0, 1, 6, -1},           // far condyle
+    {0, 1, 6, 7, -1},        // far malleolus
+    {0, 1, 6, 7, 8, -1},     // far heel
+    {0, 1, 6, 7, 8, -1}};    // far metatarsal
+
+// A residual block of one frame and its parameter blocks (the frame's q first).
+struct FrameBlock {
+  ceres::CostFunction* cost = nullptr;  // owned by the problem
+  std::vector<double*> params;
+};
 
 // Which coordinates of a frame's pose its own markers determine: those with no component in the
-// null space of the frame's marker Jacobian (d residuals / d q).
-std::vector<bool> DeterminedCoordinates(const ceres::CostFunction& cost, int nq,
-                                        const std::vector<double*>& blocks) {
-  const int nr = cost.num_residuals();
-  std::vector<double> residuals(nr);
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> jq(nr, nq);
-  std::vector<double*> jac(blocks.size(), nullptr);
-  jac[0] = jq.data();
+// null space of the frame's marker Jacobian (d residuals / d q, all its blocks stacked).
+std::vector<bool> DeterminedCoordinates(const std::vector<FrameBlock>& blocks, int nq) {
   std::vector<bool> det(nq, false);
-  if (!cost.Evaluate(blocks.data(), residuals.data(), jac.data())) return det;
+  Eigen::MatrixXd jtj = Eigen::MatrixXd::Zero(nq, nq);
+  for (const FrameBlock& b : blocks) {
+    const int nr = b.cost->num_residuals();
+    std::vector<double> residuals(nr);
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> jq(nr, nq);
+    std::vector<double*> jac(b.params.size(), nullptr);
+    jac[0] = jq.data();
+    if (!b.cost->Evaluate(b.params.data(), residuals.data(), jac.data())) return det;
+    jtj += Eigen::MatrixXd(jq).transpose() * Eigen::MatrixXd(jq);
+  }
   // Null space of J from the eigen-decomposition of J^T J (nq x nq, tiny).
-  const Eigen::MatrixXd jtj = Eigen::MatrixXd(jq).transpose() * Eigen::MatrixXd(jq);
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(jtj);
   const Eigen::VectorXd& ev = eig.eigenvalues();  // ascending
   const double tol = std::max(ev[nq - 1], 1e-300) * 1e-12;
@@ -509,8 +521,7 @@ ConsistentFitResult FitConsistent(const Model& model, const LandmarkTable& near,
   problem_options.enable_fast_removal = false;
   ceres::Problem problem(problem_options);
   std::vector<int> markers_used(n, 0);
-  std::vector<ceres::CostFunction*> frame_cost(n, nullptr);  // owned by the problem
-  std::vector<std::vector<double*>> frame_blocks(n);
+  std::vector<std::vector<FrameBlock>> frame_blocks(n);
   for (std::size_t i = 0; i < n; ++i) {
     std::array<bool, kMaxModelPoints> present{};
     for (int k = 0; k < m.num_points; ++k) {
@@ -519,13 +530,16 @@ ConsistentFitResult FitConsistent(const Model& model, const LandmarkTable& near,
     }
     if (markers_used[i] == 0) continue;
     double* qi = q.col(static_cast<Eigen::Index>(i)).data();
-    frame_blocks[i] = {qi, near_params.data()};
-    if (far) frame_blocks[i].push_back(far_params.data());
-    frame_cost[i] = far ? FrameMarkerCost<true>::Create(m.Row(i), present.data(), inv_sigma,
-                                                        loss.get())
-                        : FrameMarkerCost<false>::Create(m.Row(i), present.data(), inv_sigma,
-                                                         loss.get());
-    problem.AddResidualBlock(frame_cost[i], nullptr, frame_blocks[i]);
+    const MarkerResiduals<kNumLandmarks> near_res(m.Row(i), present.data(), inv_sigma, loss.get());
+    frame_blocks[i].push_back({far ? NearFrameCost<9>::Create(near_res)
+                                   : NearFrameCost<6>::Create(near_res),
+                               {qi, near_params.data()}});
+    if (far) {
+      const MarkerResiduals<FarFrameCost::kPoints> far_res(
+          m.Row(i) + 2 * kNumLandmarks, present.data() + kNumLandmarks, inv_sigma, loss.get());
+      frame_blocks[i].push_back({FarFrameCost::Create(far_res), {qi, far_params.data()}});
+    }
+    for (const FrameBlock& b : frame_blocks[i]) problem.AddResidualBlock(b.cost, nullptr, b.params);
   }
   if (problem.NumResidualBlocks() == 0) {
     throw InputError("consistent fit: no frame has any valid marker");
@@ -571,7 +585,7 @@ ConsistentFitResult FitConsistent(const Model& model, const LandmarkTable& near,
     // consecutive poses share blocks, so Ceres picks the independent set itself.
     auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
     for (std::size_t i = 0; i < n; ++i) {
-      if (frame_cost[i] != nullptr) ordering->AddElementToGroup(frame_blocks[i][0], 0);
+      if (!frame_blocks[i].empty()) ordering->AddElementToGroup(frame_blocks[i][0].params[0], 0);
     }
     ordering->AddElementToGroup(near_params.data(), 1);
     if (far) ordering->AddElementToGroup(far_params.data(), 1);
@@ -621,9 +635,12 @@ ConsistentFitResult FitConsistent(const Model& model, const LandmarkTable& near,
   for (std::size_t i = 0; i < n; ++i) {
     const auto c = static_cast<Eigen::Index>(i);
     std::vector<bool> det(nq, prior);
-    if (frame_cost[i] != nullptr) {
-      const std::vector<bool> from_data = DeterminedCoordinates(*frame_cost[i], nq,
-                                                                frame_blocks[i]);
+    if (markers_used[i] == m.num_points) {
+      // Every marker present: each segment carries a marker beyond its joint, so all of q is
+      // determined (skips the per-frame Jacobian check, a third of the run time otherwise).
+      det.assign(nq, true);
+    } else if (!frame_blocks[i].empty()) {
+      const std::vector<bool> from_data = DeterminedCoordinates(frame_blocks[i], nq);
       for (int j = 0; j < nq; ++j) {
         if (!from_data[j] && prior) ++r.bridged_coordinates;
         det[j] = det[j] || from_data[j];
@@ -637,8 +654,8 @@ ConsistentFitResult FitConsistent(const Model& model, const LandmarkTable& near,
     const Eigen::Matrix2Xd pts = ForwardKinematics(r.model, q.col(c));
     double frame_sq = 0.0;
     for (int k = 0; k < m.num_points; ++k) {
-      const auto deps = PointDependencies(static_cast<ModelPoint>(k));
-      const bool ok = std::all_of(deps.begin(), deps.end(), [&](int j) { return det[j]; });
+      bool ok = true;
+      for (const int* j = kPointDependencies[k]; *j >= 0; ++j) ok = ok && det[*j];
       if (m.Has(i, k)) {
         const double e2 = (pts.col(k) - m.P(i, k)).squaredNorm();
         frame_sq += e2;

@@ -4,7 +4,8 @@
 //   unknowns  shared by all frames: the segment constants (Geometry: ½HAT, thigh and leg lengths,
 //             foot triangle a, b, gamma; the far leg's own set when tracked);
 //             per frame: the configuration q_i = [x_hip, y_hip, segment angles] (Model::nq()).
-//   residuals per frame, ONE residual block (all markers of the frame, see PERFORMANCE_NOTES):
+//   residuals per frame, ONE residual block for all its near-side markers (PERFORMANCE_NOTES: ~3x
+//             faster than one per marker), plus one for the far leg's markers when tracked:
 //             (FK(q_i, geometry)_k - m_ik) / marker_sigma_m for each present marker k, each marker
 //             robustified on its own: its whitened squared norm s_k enters the cost as rho(s_k)
 //             (Huber / Cauchy / none, scale in sigma units); a missing (NaN) marker contributes
