@@ -1,13 +1,109 @@
+// `sagitta track VIDEO [--calib FILE] --out DIR`: landmarks_px.csv + track.json (+ overlays).
+#include <cmath>
+#include <iostream>
+#include <sstream>
+
+#include "calibration/camera_model.h"
 #include "cli/commands.h"
 #include "core/error.h"
+#include "tracker/tracker.h"
 
 namespace sagitta::cli {
+namespace {
 
-// Placeholder until the track stage lands: the subcommand exists (so --help works) and fails
-// clearly instead of pretending to work.
+cv::Vec3b ParseHsv(const std::string& text, const char* option) {
+  std::stringstream ss(text);
+  std::string part;
+  std::vector<int> v;
+  while (std::getline(ss, part, ',')) {
+    try {
+      size_t used = 0;
+      v.push_back(std::stoi(part, &used));
+      if (used != part.size()) v.push_back(-1);
+    } catch (const std::exception&) {
+      v.push_back(-1);
+    }
+  }
+  if (v.size() != 3 || v[0] < 0 || v[0] > 180 || v[1] < 0 || v[1] > 255 || v[2] < 0 || v[2] > 255)
+    throw InputError(Cat("option ", option, " = ", text, ": must be H,S,V with H 0..180, S and V 0..255"));
+  return cv::Vec3b(static_cast<uchar>(v[0]), static_cast<uchar>(v[1]), static_cast<uchar>(v[2]));
+}
+
+}  // namespace
+
 void AddTrackCommand(CLI::App& root) {
-  CLI::App* cmd = root.add_subcommand("track", "track stage (not yet implemented in this build)");
-  cmd->callback([] { throw ProcessingError("'sagitta track' is not implemented in this build"); });
+  CLI::App* cmd = root.add_subcommand(
+      "track", "detect, label and track the six landmarks of a side-view gait clip");
+  struct Args {
+    std::string video, out, calib, rate = "25", marker = "white", hsv_low = "35,80,80",
+                                    hsv_high = "85,255,255", labels;
+    double threshold = 200;
+    int max_gap = 6;
+    bool overlays = false, no_overlay_video = false;
+    int overlay_every = 1;
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("VIDEO", a->video, "input video (any container/codec FFmpeg reads)")->required();
+  cmd->add_option("--out", a->out, "output directory (landmarks_px.csv, track.json)")->required();
+  cmd->add_option("--calib", a->calib, "calibration file; the video must have its image size");
+  cmd->add_option("--rate", a->rate, "output rate in Hz, or 'native' (default 25)");
+  cmd->add_option("--marker", a->marker, "white (bright / retro-reflective) or color (HSV range)");
+  cmd->add_option("--hsv-low", a->hsv_low, "color markers: lower HSV bound H,S,V (OpenCV ranges)");
+  cmd->add_option("--hsv-high", a->hsv_high, "color markers: upper HSV bound H,S,V");
+  cmd->add_option("--threshold", a->threshold, "white markers: level 1..254 of min(B,G,R) a marker exceeds (default 200)");
+  cmd->add_option("--labels", a->labels,
+                  "CSV with one row (frame,time_s,<landmark>_x_px,<landmark>_y_px): approximate "
+                  "positions in that frame, overriding automatic labelling");
+  cmd->add_option("--max-gap", a->max_gap, "fill gaps of up to N frames (default 6); longer stay lost");
+  cmd->add_flag("--overlays", a->overlays, "write overlays to DIR/overlays (images, MP4, contact sheet)");
+  cmd->add_option("--overlay-every", a->overlay_every, "with --overlays: an image every N frames (default 1, 0 = none)");
+  cmd->add_flag("--no-overlay-video", a->no_overlay_video, "with --overlays: skip overlay.mp4");
+  cmd->callback([a] {
+    TrackOptions opt;
+    if (a->rate == "native") {
+      opt.sampling.native = true;
+    } else {
+      try {
+        size_t used = 0;
+        opt.sampling.rate_hz = std::stod(a->rate, &used);
+        if (used != a->rate.size()) throw std::invalid_argument("trailing");
+      } catch (const std::exception&) {
+        throw InputError(Cat("option rate = ", a->rate, ": must be a number in Hz or 'native'"));
+      }
+    }
+    if (a->marker == "white") {
+      opt.detector.marker = MarkerKind::kWhite;
+    } else if (a->marker == "color") {
+      opt.detector.marker = MarkerKind::kColor;
+      opt.detector.hsv_low = ParseHsv(a->hsv_low, "hsv-low");
+      opt.detector.hsv_high = ParseHsv(a->hsv_high, "hsv-high");
+    } else {
+      throw InputError(Cat("option marker = ", a->marker, ": must be white or color"));
+    }
+    opt.detector.threshold = a->threshold;
+    opt.labels_csv = a->labels;
+    opt.max_gap_frames = a->max_gap;
+    if (!a->calib.empty()) {
+      const CameraModel cam = ReadCalibrationFile(a->calib);
+      opt.expected_image_size = cv::Size(cam.image_width, cam.image_height);
+    }
+    OverlayOptions ov;
+    ov.every_n = a->overlay_every;
+    ov.video = !a->no_overlay_video;
+    opt.Check();
+    ov.Check();
+
+    const TrackResult res = TrackVideo(a->video, opt);
+    WriteTrackOutputs(a->out, res, opt);
+    if (a->overlays) WriteOverlays(res, opt, ov, std::filesystem::path(a->out) / "overlays");
+    double tracked = 0;
+    for (const LandmarkSummary& s : res.summary) tracked += s.tracked_fraction;
+    std::cout << "tracked " << res.frames.size() << " frames at " << res.rate_hz << " Hz, "
+              << (res.right_to_left ? "right_to_left" : "left_to_right") << ", "
+              << std::lround(1000 * tracked / kNumLandmarks) / 10.0 << " % of marker-frames tracked\n"
+              << "  " << a->out << "/landmarks_px.csv\n  " << a->out << "/track.json\n";
+    if (a->overlays) std::cout << "  " << a->out << "/overlays/\n";
+  });
 }
 
 }  // namespace sagitta::cli

@@ -34,7 +34,14 @@ BlobDetector::BlobDetector(const BlobDetectorOptions& options) : options_(option
 void BlobDetector::ToIntensity(const cv::Mat& bgr, cv::Rect roi, cv::Mat* dst) {
   const cv::Mat src = bgr(roi);
   if (options_.marker == MarkerKind::kWhite) {
-    cv::cvtColor(src, *dst, cv::COLOR_BGR2GRAY);
+    // White markers are bright in every channel; skin, clothes and most walls have at least one
+    // dark channel, so the minimum over B, G, R separates them far better than luminance.
+    dst->create(src.size(), CV_8UC1);
+    for (int y = 0; y < src.rows; ++y) {
+      const uchar* p = src.ptr<uchar>(y);
+      uchar* q = dst->ptr<uchar>(y);
+      for (int x = 0; x < src.cols; ++x, p += 3) q[x] = std::min(p[0], std::min(p[1], p[2]));
+    }
     return;
   }
   cv::cvtColor(src, hsv_, cv::COLOR_BGR2HSV);
@@ -106,7 +113,7 @@ bool BlobDetector::Refine(const cv::Mat& intensity, cv::Point offset, const cv::
   cv::minMaxLoc(intensity(bbox), nullptr, &peak);
   blob->contrast = peak - bg;
   if (blob->contrast <= 0.0) return false;
-  const double t = options_.marker == MarkerKind::kWhite ? bg + 0.25 * (peak - bg) : 0.5;
+  const double t = options_.marker == MarkerKind::kWhite ? bg + 0.5 * (peak - bg) : 0.5;
 
   // The contour at level t that contains the detection's brightest part.
   cv::threshold(w, local_bin_, t, 255, cv::THRESH_BINARY);
@@ -163,7 +170,78 @@ bool BlobDetector::Refine(const cv::Mat& intensity, cv::Point offset, const cv::
   const double fill = n / (4.0 * CV_PI * std::sqrt(l1 * l2));  // 1 for a filled ellipse
   blob->circularity = ratio * std::min(fill, 1.0 / fill);
   blob->score = blob->circularity * std::min(1.0, blob->contrast / 100.0);
+  // Sub-pixel boundary: from each boundary pixel (inside, above t) step outward along the
+  // direction from the centroid to where the bilinear intensity crosses t.
+  const std::vector<cv::Point>& c = local_contours_[best];
+  const cv::Point2d cc(sx / s, sy / s);  // centroid in window coordinates
+  auto sample = [&](double x, double y) {
+    x = std::clamp(x, 0.0, w.cols - 1.001);
+    y = std::clamp(y, 0.0, w.rows - 1.001);
+    const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
+    const double fx = x - x0, fy = y - y0;
+    return (1 - fy) * ((1 - fx) * w.at<uchar>(y0, x0) + fx * w.at<uchar>(y0, x0 + 1)) +
+           fy * ((1 - fx) * w.at<uchar>(y0 + 1, x0) + fx * w.at<uchar>(y0 + 1, x0 + 1));
+  };
+  blob->boundary.resize(c.size());
+  double rsum = 0;
+  for (size_t i = 0; i < c.size(); ++i) {
+    const double dx = c[i].x - cc.x, dy = c[i].y - cc.y, d = std::hypot(dx, dy);
+    double ex = c[i].x, ey = c[i].y;
+    if (d > 1e-6) {
+      const double ux = dx / d, uy = dy / d;
+      double prev = sample(ex, ey);
+      for (double step = 0.25; step <= 2.0; step += 0.25) {
+        const double v = sample(c[i].x + ux * step, c[i].y + uy * step);
+        if (v <= t) {
+          const double f = prev > v ? (prev - t) / (prev - v) : 0.0;
+          ex = c[i].x + ux * (step - 0.25 + 0.25 * f);
+          ey = c[i].y + uy * (step - 0.25 + 0.25 * f);
+          break;
+        }
+        prev = v;
+      }
+    }
+    blob->boundary[i] = cv::Point2f(static_cast<float>(ex + win.x + offset.x),
+                                    static_cast<float>(ey + win.y + offset.y));
+    rsum += std::hypot(blob->boundary[i].x - blob->center.x, blob->boundary[i].y - blob->center.y);
+  }
+  blob->edge_radius_px = c.empty() ? 0.0 : rsum / c.size();
   return true;
+}
+
+cv::Point2d FitKnownRadius(const std::vector<cv::Point2f>& boundary, double radius,
+                           cv::Point2d start) {
+  if (boundary.size() < 8) return start;
+  // While at least half of the disc is uncovered the arc spans >= 180 degrees, so the smallest
+  // circle enclosing the boundary is (nearly) the marker's own circle: a start free of the
+  // centroid's bias toward the uncovered side.
+  cv::Point2f mc;
+  float mr = 0;
+  cv::minEnclosingCircle(boundary, mc, mr);
+  cv::Point2d c(mc.x, mc.y);
+  for (int iter = 0; iter < 20; ++iter) {
+    double a00 = 0, a01 = 0, a11 = 0, b0 = 0, b1 = 0;
+    int n = 0;
+    for (const cv::Point2f& p : boundary) {
+      const double dx = c.x - p.x, dy = c.y - p.y, d = std::hypot(dx, dy);
+      if (d < radius - 0.7 || d < 1e-9) continue;
+      const double jx = dx / d, jy = dy / d, r = d - radius;
+      a00 += jx * jx;
+      a01 += jx * jy;
+      a11 += jy * jy;
+      b0 -= jx * r;
+      b1 -= jy * r;
+      ++n;
+    }
+    if (n < 8) return start;
+    const double det = a00 * a11 - a01 * a01;
+    if (std::abs(det) < 1e-9) return c;
+    const double sx = (a11 * b0 - a01 * b1) / det, sy = (a00 * b1 - a01 * b0) / det;
+    c.x += sx;
+    c.y += sy;
+    if (std::hypot(sx, sy) < 1e-4) break;
+  }
+  return c;
 }
 
 }  // namespace sagitta

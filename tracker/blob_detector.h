@@ -4,7 +4,8 @@
 // Pixel coordinates follow docs/conventions.md: origin top-left, pixel centres at integers.
 // Detection is threshold + cv::findContours (cheap; see PERFORMANCE_NOTES: connected
 // components are the slow alternative). For each blob the centroid is then refined on its own
-// small window: background b = median of the window border, peak p, level T = b + 0.25 (p - b),
+// small window: background b = median of the window border, peak p, level T = b + 0.5 (p - b)
+// (the level at which a blurred disc's contour lies on its true edge, whatever the background),
 // and the centroid is the mean of the pixel centres inside the blob's contour at T weighted by
 // (I - T). For a blob whose intensity profile is symmetric about its centre (a blurred disc) the
 // weights are symmetric too, so the estimate is unbiased whatever T is.
@@ -20,8 +21,8 @@ enum class MarkerKind { kWhite, kColor };
 
 struct BlobDetectorOptions {
   MarkerKind marker = MarkerKind::kWhite;
-  // White markers: grey level (0..255) a marker's pixels must exceed to be detected.
-  double threshold = 160.0;
+  // White markers: level (0..255) of min(B, G, R) a marker's pixels must exceed to be detected.
+  double threshold = 200.0;
   // Coloured markers: OpenCV HSV range (H 0..180, S and V 0..255); H low > H high wraps round
   // red. The centroid weights are the V channel inside the in-range region.
   cv::Vec3b hsv_low{35, 80, 80};
@@ -44,7 +45,20 @@ struct Blob {
   double contrast = 0.0;      // peak - background, grey levels
   double score = 0.0;         // circularity x min(1, contrast / 100), 0..1
   bool touches_roi_border = false;  // the blob may extend beyond the searched region
+  // Outer boundary at the refinement level (pixel centres, full-image coordinates) and its mean
+  // distance from `center`: for a partly covered marker the tracker fits a circle of the
+  // marker's known edge radius to the uncovered arc (FitKnownRadius).
+  std::vector<cv::Point2f> boundary;
+  double edge_radius_px = 0.0;
 };
+
+// Centre of a circle of radius `radius` through the uncovered part of `boundary`, starting at
+// `start`. An occluder only removes pixels, so every boundary point lies on or inside the true
+// circle: starting from the boundary's minimum enclosing circle, points more than 0.7 px inside
+// are taken as the occluder's edge and ignored. Gauss-Newton; returns `start` if fewer than 8 arc
+// points remain.
+cv::Point2d FitKnownRadius(const std::vector<cv::Point2f>& boundary, double radius,
+                           cv::Point2d start);
 
 class BlobDetector {
  public:

@@ -78,6 +78,46 @@ TEST(BlobDetector, RejectsStripeAndHalfDisc) {
   EXPECT_GT(blobs[0].circularity, 0.85);
 }
 
+// A disc 10..45 % covered by a straight occluder: the centroid of what is left is biased by
+// up to ~0.3 radius; the known-radius circle through the uncovered arc recovers the centre.
+TEST(BlobDetector, KnownRadiusFitOfPartlyCoveredDisc) {
+  std::mt19937 rng(8);
+  BlobDetector det(BlobDetectorOptions{});
+  const double r = 5.0;
+  // Reference edge radius from the uncovered disc.
+  cv::Mat1f ref = testclip::Background({80, 80}, 2);
+  testclip::AddDisc(ref, {40.3, 40.6}, r, 230);
+  std::vector<Blob> full;
+  det.Detect(testclip::ToFrame(ref, 1.0, rng), cv::Rect(0, 0, 80, 80), &full);
+  ASSERT_EQ(full.size(), 1u);
+  double worst_fit = 0, worst_centroid = 0;
+  for (double cover : {0.1, 0.2, 0.3, 0.4, 0.45}) {
+    cv::Mat1f img = testclip::Background({80, 80}, 2);
+    const cv::Point2d c(40.3, 40.6);
+    testclip::AddDisc(img, c, r, 230);
+    // Covered fraction f of a disc by a vertical edge at distance h right of the centre.
+    double lo = -r, hi = r;
+    for (int it = 0; it < 60; ++it) {
+      const double h = 0.5 * (lo + hi);
+      const double seg = r * r * std::acos(h / r) - h * std::sqrt(r * r - h * h);
+      (seg / (CV_PI * r * r) > cover ? lo : hi) = h;
+    }
+    const int x_edge = cvRound(c.x + lo);
+    cv::rectangle(img, cv::Rect(x_edge, 20, 20, 40), 60, cv::FILLED);
+    std::vector<Blob> blobs;
+    BlobDetectorOptions o;
+    o.min_circularity = 0.1;
+    BlobDetector loose(o);
+    loose.Detect(testclip::ToFrame(img, 1.0, rng), cv::Rect(0, 0, 80, 80), &blobs);
+    ASSERT_EQ(blobs.size(), 1u) << cover;
+    const cv::Point2d fit = FitKnownRadius(blobs[0].boundary, full[0].edge_radius_px, blobs[0].center);
+    worst_fit = std::max(worst_fit, cv::norm(fit - c));
+    worst_centroid = std::max(worst_centroid, cv::norm(blobs[0].center - c));
+  }
+  EXPECT_GT(worst_centroid, 1.0);  // the problem is real
+  EXPECT_LT(worst_fit, 0.35);
+}
+
 TEST(BlobDetector, ColourMarkersByHsvRange) {
   cv::Mat3b img(120, 160, cv::Vec3b(60, 50, 40));
   cv::circle(img, {50, 60}, 6, cv::Scalar(40, 200, 40), cv::FILLED, cv::LINE_8);   // green

@@ -127,6 +127,7 @@ class LegTracker {
       filter_[i].Init(start[i].center, t, q, kMeasurementSigmaPx, 0.5 * px_per_m_);
       filter_[i].SetVelocity(velocity[i]);
       ref_area_[i] = start[i].area_px;
+      ref_edge_[i] = start[i].edge_radius_px;
       ref_contrast_[i] = start[i].contrast;
       lost_run_[i] = 0;
     }
@@ -136,6 +137,7 @@ class LegTracker {
 
   // Predicts all markers to time t; returns the search windows (merged when overlapping).
   std::vector<cv::Rect> Predict(double t, cv::Size image) {
+    image_ = image;
     std::vector<cv::Rect> rects;
     for (int i = 0; i < kNumLandmarks; ++i) {
       pred_[i] = filter_[i].Predict(t);
@@ -174,9 +176,15 @@ class LegTracker {
 
   StepResult Update(const std::vector<Blob>& all_candidates) {
     std::vector<Blob> cand;
-    for (const Blob& b : all_candidates)
-      if (!b.touches_roi_border && !IsStatic(b.center, statics_, opt_.static_radius_px))
-        cand.push_back(b);
+    for (const Blob& b : all_candidates) {
+      if (b.touches_roi_border || IsStatic(b.center, statics_, opt_.static_radius_px)) continue;
+      // A marker cut by the image edge is partly outside: its centre cannot be measured.
+      const double m = b.radius_px + 1.5;
+      if (b.center.x < m || b.center.y < m || b.center.x > image_.width - 1 - m ||
+          b.center.y > image_.height - 1 - m)
+        continue;
+      cand.push_back(b);
+    }
     const int n = kNumLandmarks, m = static_cast<int>(cand.size());
     // Costs: squared Mahalanobis distance inside the gate; each marker has a dummy column
     // ("not seen") at the gate value.
@@ -230,6 +238,30 @@ class LegTracker {
       forbidden[worst_i * m + assign[worst_i]] = 1;
       rejected[worst_i] = true;
     }
+    // A marker that was lost is re-acquired only next to a body-model neighbour seen in this
+    // frame (the segment between them passed the length check above): a lone blob near a stale
+    // prediction is not trusted.
+    {
+      std::array<bool, kNumLandmarks> anchored{};
+      for (int i = 0; i < n; ++i) anchored[i] = assign[i] >= 0 && lost_run_[i] == 0;
+      bool changed = true;
+      while (changed) {
+        changed = false;
+        for (int i = 0; i < n; ++i) {
+          if (anchored[i] || assign[i] < 0) continue;
+          for (const auto& seg : kSegments) {
+            const int other = seg[0] == i ? seg[1] : seg[1] == i ? seg[0] : -1;
+            if (other >= 0 && anchored[other]) {
+              anchored[i] = true;
+              changed = true;
+              break;
+            }
+          }
+        }
+      }
+      for (int i = 0; i < n; ++i)
+        if (assign[i] >= 0 && !anchored[i]) assign[i] = -1;
+    }
 
     StepResult out;
     for (int i = 0; i < n; ++i) {
@@ -244,12 +276,19 @@ class LegTracker {
         continue;
       }
       const Blob& b = cand[j];
-      filter_[i].Correct(b.center);
+      const double r_area = b.area_px / ref_area_[i];
+      cv::Point2d centre = b.center;
+      if (r_area < opt_.partial_area_ratio) {
+        // Partly covered (arm, image edge): the centroid of what is left is biased toward the
+        // uncovered side; the marker's circle through the uncovered arc is not.
+        centre = FitKnownRadius(b.boundary, ref_edge_[i], b.center);
+        out.flags.push_back(Cat("partly_hidden_fit:", LandmarkName(kAllLandmarks[i])));
+      }
+      filter_[i].Correct(centre);
       lost_run_[i] = 0;
-      tp.p = b.center;
+      tp.p = centre;
       tp.status = MarkerStatus::kTracked;
       const double c_gate = std::exp(-0.5 * d2[i * m + j] / opt_.gate_chi2);
-      const double r_area = b.area_px / ref_area_[i];
       const double c_area = std::min(r_area, 1.0 / r_area);
       const double c_shape = std::clamp((b.circularity - opt_.detector.min_circularity) /
                                             (0.9 - opt_.detector.min_circularity), 0.0, 1.0);
@@ -257,8 +296,10 @@ class LegTracker {
       tp.confidence = std::clamp(std::sqrt(c_gate) * std::sqrt(c_area) * std::sqrt(c_shape) *
                                      c_contrast, 0.0, 1.0);
       // Slowly follow the marker's appearance (blur changes with speed).
-      if (tp.confidence > 0.6) {
+      if (tp.confidence > 0.6 && r_area > opt_.partial_area_ratio &&
+          r_area < 1.0 / opt_.partial_area_ratio) {
         ref_area_[i] = 0.95 * ref_area_[i] + 0.05 * b.area_px;
+        ref_edge_[i] = 0.95 * ref_edge_[i] + 0.05 * b.edge_radius_px;
         ref_contrast_[i] = 0.95 * ref_contrast_[i] + 0.05 * b.contrast;
       }
       if (tp.confidence < opt_.low_confidence)
@@ -292,63 +333,77 @@ class LegTracker {
   std::array<MarkerFilter, kNumLandmarks> filter_;
   std::array<cv::Point2d, kNumLandmarks> pred_;
   std::array<double, 6> ref_len_{};
-  std::array<double, kNumLandmarks> ref_area_{}, ref_contrast_{};
+  std::array<double, kNumLandmarks> ref_area_{}, ref_contrast_{}, ref_edge_{};
   std::array<int, kNumLandmarks> lost_run_{};
   double px_per_m_ = 1.0;
+  cv::Size image_;
 };
 
 // ---------------------------------------------------------------------------------------------
-// Gap filling: runs of lost frames bounded by tracked frames on both sides, no longer than
-// max_gap, get a least-squares cubic in time through up to 4 tracked samples on each side.
+// Gap filling (model-based where possible): runs of lost frames, bounded by tracked frames on
+// both sides and no longer than max_gap, are filled by a cubic in time through 2 tracked samples
+// on each side. When a body-model neighbour is tracked through the gap and its anchors, the cubic
+// interpolates the vector from that neighbour instead (e.g. shoulder -> trochanter for the hat,
+// nearly rigid): the body's forward speed changes and vertical bob, shared by both markers,
+// then need no interpolation.
+constexpr std::array<std::array<int, 3>, kNumLandmarks> kFillReference = {
+    {{kT, -1, -1}, {kS, kC, -1}, {kT, kM, -1}, {kH, kMT, kC}, {kM, kMT, -1}, {kM, kH, -1}}};
+
 void FillGaps(std::vector<TrackedFrame>* frames, int max_gap) {
   const int n = static_cast<int>(frames->size());
+  auto tracked = [&](int k, int l) {
+    return k >= 0 && k < n && (*frames)[k].points[l].status == MarkerStatus::kTracked;
+  };
   for (int l = 0; l < kNumLandmarks; ++l) {
-    auto st = [&](int k) { return (*frames)[k].points[l].status; };
     int k = 0;
     while (k < n) {
-      if (st(k) != MarkerStatus::kLost) { ++k; continue; }
+      if ((*frames)[k].points[l].status != MarkerStatus::kLost) { ++k; continue; }
       int e = k;
-      while (e < n && st(e) == MarkerStatus::kLost) ++e;
+      while (e < n && (*frames)[e].points[l].status == MarkerStatus::kLost) ++e;
       const int len = e - k;
-      if (k > 0 && e < n && len <= max_gap) {
-        std::vector<int> anchors;
-        for (int a = k - 1; a >= 0 && static_cast<int>(anchors.size()) < 4 &&
-                            st(a) == MarkerStatus::kTracked; --a)
-          anchors.push_back(a);
-        const size_t before = anchors.size();
-        for (int a = e; a < n && static_cast<int>(anchors.size() - before) < 4 &&
-                        st(a) == MarkerStatus::kTracked; ++a)
-          anchors.push_back(a);
-        const size_t after = anchors.size() - before;
-        if (before >= 1 && after >= 1) {
-          const int degree = std::min<int>(3, static_cast<int>(anchors.size()) - 1);
-          const double tc = 0.5 * ((*frames)[k - 1].time_s + (*frames)[e].time_s);
-          cv::Mat A(static_cast<int>(anchors.size()), degree + 1, CV_64F);
-          cv::Mat bx(A.rows, 1, CV_64F), by(A.rows, 1, CV_64F);
-          for (int r = 0; r < A.rows; ++r) {
-            const TrackedFrame& f = (*frames)[anchors[r]];
-            const double dt = f.time_s - tc;
-            for (int c = 0; c <= degree; ++c) A.at<double>(r, c) = std::pow(dt, c);
-            bx.at<double>(r) = f.points[l].p.x;
-            by.at<double>(r) = f.points[l].p.y;
+      std::vector<int> anchors;
+      for (int a = k - 1; a >= k - 2 && tracked(a, l); --a) anchors.push_back(a);
+      const size_t before = anchors.size();
+      for (int a = e; a <= e + 1 && tracked(a, l); ++a) anchors.push_back(a);
+      const size_t after = anchors.size() - before;
+      if (len > max_gap || before < 1 || after < 1) { k = e; continue; }
+      int ref = -1;
+      for (int r : kFillReference[l]) {
+        if (r < 0 || ref >= 0) continue;
+        bool ok = true;
+        for (int a : anchors) ok &= tracked(a, r);
+        for (int g = k; g < e; ++g) ok &= tracked(g, r);
+        if (ok) ref = r;
+      }
+      auto ref_p = [&](int g) { return ref >= 0 ? (*frames)[g].points[ref].p : cv::Point2d(0, 0); };
+      const int degree = std::min<int>(3, static_cast<int>(anchors.size()) - 1);
+      const double tc = 0.5 * ((*frames)[k - 1].time_s + (*frames)[e].time_s);
+      cv::Mat A(static_cast<int>(anchors.size()), degree + 1, CV_64F);
+      cv::Mat bx(A.rows, 1, CV_64F), by(A.rows, 1, CV_64F);
+      for (int r = 0; r < A.rows; ++r) {
+        const TrackedFrame& f = (*frames)[anchors[r]];
+        const double dt = f.time_s - tc;
+        for (int c = 0; c <= degree; ++c) A.at<double>(r, c) = std::pow(dt, c);
+        const cv::Point2d v = f.points[l].p - ref_p(anchors[r]);
+        bx.at<double>(r) = v.x;
+        by.at<double>(r) = v.y;
+      }
+      cv::Mat cx, cy;
+      if (cv::solve(A, bx, cx, cv::DECOMP_SVD) && cv::solve(A, by, cy, cv::DECOMP_SVD)) {
+        for (int g = k; g < e; ++g) {
+          TrackedFrame& f = (*frames)[g];
+          const double dt = f.time_s - tc;
+          cv::Point2d v(0, 0);
+          for (int c = 0; c <= degree; ++c) {
+            v.x += cx.at<double>(c) * std::pow(dt, c);
+            v.y += cy.at<double>(c) * std::pow(dt, c);
           }
-          cv::Mat cx, cy;
-          if (cv::solve(A, bx, cx, cv::DECOMP_SVD) && cv::solve(A, by, cy, cv::DECOMP_SVD)) {
-            for (int g = k; g < e; ++g) {
-              TrackedFrame& f = (*frames)[g];
-              const double dt = f.time_s - tc;
-              double x = 0, y = 0;
-              for (int c = 0; c <= degree; ++c) {
-                x += cx.at<double>(c) * std::pow(dt, c);
-                y += cy.at<double>(c) * std::pow(dt, c);
-              }
-              f.points[l].p = {x, y};
-              f.points[l].status = MarkerStatus::kFilled;
-              // Filled positions are estimates: confidence falls with the gap length.
-              f.points[l].confidence = 0.45 * (1.0 - static_cast<double>(len - 1) / (max_gap + 1));
-              f.flags.push_back(Cat("filled:", LandmarkName(kAllLandmarks[l])));
-            }
-          }
+          f.points[l].p = ref_p(g) + v;
+          f.points[l].status = MarkerStatus::kFilled;
+          // Filled positions are estimates: confidence falls with the gap length.
+          f.points[l].confidence = 0.45 * (1.0 - static_cast<double>(len - 1) / (max_gap + 1));
+          f.flags.push_back(Cat("filled:", LandmarkName(kAllLandmarks[l]),
+                                ref >= 0 ? Cat("(from ", LandmarkName(kAllLandmarks[ref]), ")") : ""));
         }
       }
       k = e;
@@ -413,6 +468,8 @@ void TrackOptions::Check() const {
                        length_tolerance, "in (0, 1)");
   SAGITTA_CHECK_OPTION(min_area_ratio >= 0 && min_area_ratio < 1, "min_area_ratio",
                        min_area_ratio, "in [0, 1)");
+  SAGITTA_CHECK_OPTION(partial_area_ratio >= min_area_ratio && partial_area_ratio <= 1,
+                       "partial_area_ratio", partial_area_ratio, "in [min_area_ratio, 1]");
   SAGITTA_CHECK_OPTION(accel_mps2 > 0, "accel_mps2", accel_mps2, "> 0");
   SAGITTA_CHECK_OPTION(gate_chi2 > 0, "gate_chi2", gate_chi2, "> 0");
   SAGITTA_CHECK_OPTION(low_confidence >= 0 && low_confidence <= 1, "low_confidence",

@@ -48,6 +48,9 @@ struct TrackOptions {
   // A blob smaller than this fraction of the marker's reference area is a partly hidden
   // marker: its centroid is biased, so it is not reported `tracked`.
   double min_area_ratio = 0.6;
+  // Between min_area_ratio and this, the marker is partly covered: its centre is fitted as the
+  // circle of the marker's edge radius through the uncovered arc (FitKnownRadius).
+  double partial_area_ratio = 0.85;
   // Kalman process noise: white acceleration of this size at the foot, m/s^2, converted to px
   // with the leg length seen at labelling (~0.85 m); shoulder and trochanter use 0.3 of it.
   double accel_mps2 = 40.0;

@@ -1,0 +1,101 @@
+// Tracker throughput against the decoding ceiling, measured side by side in one run:
+//   - TrackVsDecode/<720|1080>: each iteration decodes the clip alone (FrameSampler, every frame
+//     to BGR) and then runs the whole tracker on it (decode + detect + label + track, overlays
+//     off), timing both; counters: decode_fps, track_fps and their ratio (goal >= 0.85).
+//   - Overlay/<720|1080>: the overlay pass (decode + draw + JPEG per frame + MP4); counter
+//     overlay_ms_per_frame = (overlay pass - decode alone) / frames.
+// Clips: `sagitta synth` renders 4 s, 25 fps walking clips at 1280x720 and 1920x1080 once into
+// $TMPDIR/sagitta_tracker_bench/ (SAGITTA_EXE is compiled in).
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+#include <benchmark/benchmark.h>
+
+#include "tracker/tracker.h"
+#include "tracker/video_frames.h"
+
+namespace {
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+fs::path Clip(int height) {
+  const char* tmp = std::getenv("TMPDIR");
+  const fs::path dir = fs::path(tmp ? tmp : "/tmp") / "sagitta_tracker_bench" / std::to_string(height);
+  const fs::path clip = dir / "clip.mp4";
+  if (!fs::exists(clip)) {
+    const int width = height * 16 / 9;
+    const std::string cmd = std::string(SAGITTA_EXE) + " synth --no-calib --width " +
+                            std::to_string(width) + " --height " + std::to_string(height) +
+                            " --out " + dir.string() + " > /dev/null";
+    if (std::system(cmd.c_str()) != 0 || !fs::exists(clip)) return {};
+  }
+  return clip;
+}
+
+double DecodeOnce(const fs::path& clip, long long* frames) {
+  const auto t0 = Clock::now();
+  sagitta::FrameSamplingOptions o;
+  o.native = true;
+  sagitta::FrameSampler s(clip, o);
+  cv::Mat bgr;
+  long long i;
+  double t;
+  *frames = 0;
+  while (s.Next(bgr, &i, &t)) ++*frames;
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+void TrackVsDecode(benchmark::State& state) {
+  const fs::path clip = Clip(static_cast<int>(state.range(0)));
+  if (clip.empty()) {
+    state.SkipWithError("could not render the synth clip");
+    return;
+  }
+  sagitta::TrackOptions opt;
+  opt.sampling.native = true;
+  double decode_s = 0, track_s = 0;
+  long long frames = 0;
+  for (auto _ : state) {
+    decode_s += DecodeOnce(clip, &frames);
+    const auto t0 = Clock::now();
+    const sagitta::TrackResult r = sagitta::TrackVideo(clip, opt);
+    benchmark::DoNotOptimize(r.frames.data());
+    track_s += std::chrono::duration<double>(Clock::now() - t0).count();
+  }
+  const double n = static_cast<double>(state.iterations()) * frames;
+  state.counters["decode_fps"] = n / decode_s;
+  state.counters["track_fps"] = n / track_s;
+  state.counters["ratio"] = decode_s / track_s;
+  state.counters["frames"] = static_cast<double>(frames);
+}
+
+void Overlay(benchmark::State& state) {
+  const fs::path clip = Clip(static_cast<int>(state.range(0)));
+  if (clip.empty()) {
+    state.SkipWithError("could not render the synth clip");
+    return;
+  }
+  sagitta::TrackOptions opt;
+  opt.sampling.native = true;
+  const sagitta::TrackResult r = sagitta::TrackVideo(clip, opt);
+  const fs::path out = clip.parent_path() / "overlays";
+  double decode_s = 0, overlay_s = 0;
+  long long frames = 0;
+  for (auto _ : state) {
+    decode_s += DecodeOnce(clip, &frames);
+    const auto t0 = Clock::now();
+    sagitta::WriteOverlays(r, opt, sagitta::OverlayOptions{}, out);
+    overlay_s += std::chrono::duration<double>(Clock::now() - t0).count();
+  }
+  const double n = static_cast<double>(state.iterations()) * frames;
+  state.counters["overlay_ms_per_frame"] = 1000 * (overlay_s - decode_s) / n;
+  state.counters["decode_ms_per_frame"] = 1000 * decode_s / n;
+}
+
+}  // namespace
+
+BENCHMARK(TrackVsDecode)->Arg(720)->Arg(1080)->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK(Overlay)->Arg(720)->Arg(1080)->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK_MAIN();
