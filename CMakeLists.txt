@@ -42,13 +42,14 @@ endif()
 set(SAGITTA_TESTDATA_DIR "${CMAKE_SOURCE_DIR}/testdata")
 
 # Layers, bottom to top (an include may only point down): core -> calibration, synth, tracker
-# -> kinematics -> dynamics -> cli.
+# -> kinematics -> dynamics -> pipeline -> cli.
 add_subdirectory(core)
 add_subdirectory(calibration)
 add_subdirectory(synth)
 add_subdirectory(tracker)
 add_subdirectory(kinematics)
 add_subdirectory(dynamics)
+add_subdirectory(pipeline)
 add_subdirectory(cli)
 add_subdirectory(testdata)
 if(SAGITTA_FUZZ)

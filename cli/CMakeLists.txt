@@ -3,7 +3,7 @@ add_executable(sagitta
   dynamics_command.cpp run_command.cpp)
 target_include_directories(sagitta PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(sagitta PRIVATE sagitta_core sagitta_calibration sagitta_synth sagitta_tracker
-  sagitta_kinematics sagitta_dynamics CLI11::CLI11)
+  sagitta_kinematics sagitta_dynamics sagitta_pipeline CLI11::CLI11)
 target_compile_definitions(sagitta PRIVATE SAGITTA_VERSION="${PROJECT_VERSION}")
 set_target_properties(sagitta PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 

@@ -1,0 +1,81 @@
+// `sagitta run`: the whole chain in one call — calibration (from a file or from checkerboard
+// views), tracking, kinematics, dynamics — plus a report (report.md, plots) and run.json with the
+// resolved options, so every result says how it was made. The top library layer, above dynamics.
+//
+// Output layout under options.out:
+//   calibration/calib.yml (+ .json, _check/)   only when calibrated here
+//   track/landmarks_px.csv, track/track.json, track/overlays/
+//   kinematics/ (landmarks_m.csv, segments.csv, angles.csv, kinematics.json, ...)
+//   dynamics/   (joint_loads.csv, dynamics.json, ...)   only with forces
+//   plots/*.png, report.md, run.json (written last: its presence means the run completed)
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "calibration/calibrate.h"
+#include "dynamics/dynamics.h"
+#include "kinematics/kinematics.h"
+#include "synth/synth.h"
+#include "tracker/tracker.h"
+
+namespace sagitta {
+
+struct PipelineOptions {
+  std::filesystem::path video;       // required
+  // Either an existing calibration file, or views + plane image to calibrate here.
+  std::filesystem::path calib_file;
+  std::optional<CalibrateOptions> calibrate;  // its `out` is set to out/calibration/calib.yml
+  std::filesystem::path subject;     // subject.yml (required)
+  std::filesystem::path forces;      // forces.csv (optional: no dynamics without it)
+  std::filesystem::path out;         // output directory (required)
+  TrackOptions track;
+  bool overlays = true;              // re-check images and overlay video of the tracking
+  OverlayOptions overlay;
+  KinematicsOptions kinematics;
+  dynamics::DynamicsOptions dynamics;
+  // Ground truth of a synthetic clip (a `sagitta synth` directory): when set, the report also
+  // compares the tracked landmarks and the joint angles with the truth.
+  std::filesystem::path truth_dir;
+
+  void Check() const;
+};
+
+// Agreement of the pipeline's output with a synthetic clip's truth.
+struct TruthComparison {
+  double landmark_rms_px = 0.0;   // visible, tracked marker-frames
+  double landmark_max_px = 0.0;
+  long long tracked_hidden = 0;   // marker-frames reported tracked while hidden (must be 0)
+  double hip_rms_deg = 0.0, knee_rms_deg = 0.0, ankle_rms_deg = 0.0;  // joint angles vs truth
+  std::vector<std::pair<std::string, double>> length_error_m;  // fitted vs truth median distance
+};
+
+struct PipelineReport {
+  std::filesystem::path out, report_md, run_json;
+  CameraModel camera;
+  TrackResult track;
+  KinematicsResult kinematics;
+  std::optional<dynamics::DynamicsResult> dynamics;
+  std::optional<TruthComparison> truth;
+  std::vector<std::string> notes;  // what was skipped and why
+};
+
+// Runs the chain. InputError / ProcessingError from the stages (one line each); on error the
+// run.json of a previous run in `out` is removed first, so no complete-looking result remains.
+PipelineReport RunPipeline(const PipelineOptions& options);
+
+// The bundled sample: renders the default synthetic clip (`synth` options) into out/sample_data
+// and runs the chain on it, calibrating from its checkerboard views and plane image, with its
+// forces and subject, comparing with its truth.
+PipelineReport RunSample(const std::filesystem::path& out, const SynthOptions& synth = {});
+
+// Compares a run's tracking and kinematics with a synth directory's truth (truth_px.csv,
+// truth_angles.csv, truth_m.csv).
+TruthComparison CompareWithTruth(const std::filesystem::path& truth_dir, const TrackResult& track,
+                                 const KinematicsResult& kinematics);
+
+}  // namespace sagitta
