@@ -1,0 +1,222 @@
+// `sagitta dynamics` end to end through the real executable: a standing leg (foot, leg, thigh;
+// no ½HAT: a partial chain) on a force plate, whose joint loads follow from statics in closed
+// form, and the bad-input errors (one line, exit 3).
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "cli/test_util.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using ::sagitta::testing::RunSagitta;
+using ::testing::HasSubstr;
+
+constexpr double kG = 9.81;
+// Standing posture, walking frame, m.
+constexpr double kTroch[2] = {0.0, 0.9}, kCond[2] = {0.03, 0.5}, kMall[2] = {0.0, 0.08},
+                 kMeta[2] = {0.15, 0.0};
+constexpr double kMass[3] = {1.0, 3.0, 7.0};  // foot, leg, thigh
+constexpr double kFy = 600.0, kCop = 0.05;
+
+void Write(const fs::path& p, const std::string& s) {
+  std::ofstream f(p);
+  f << s;
+}
+
+// CM of each segment at 0.5 / 0.433 / 0.433 from proximal.
+void Com(int k, double* c) {
+  const double* p = k == 0 ? kMall : (k == 1 ? kCond : kTroch);
+  const double* d = k == 0 ? kMeta : (k == 1 ? kMall : kCond);
+  const double f = k == 0 ? 0.5 : 0.433;
+  c[0] = p[0] + f * (d[0] - p[0]);
+  c[1] = p[1] + f * (d[1] - p[1]);
+}
+
+// A kinematics directory in the format `sagitta kinematics` writes (docs/kinematics.md), 25 Hz,
+// 0..1 s, everything still.
+fs::path MakeKinematicsDir(const std::string& name) {
+  const fs::path dir = fs::path(SAGITTA_BINARY_DIR) / "dynamics_cli_test" / name;
+  fs::create_directories(dir);
+  std::ostringstream lm, sg, an;
+  lm << "frame,time_s,trochanter_x_m,trochanter_y_m,condyle_x_m,condyle_y_m,malleolus_x_m,"
+        "malleolus_y_m,metatarsal_x_m,metatarsal_y_m\n";
+  sg << "frame,time_s";
+  const char* segs[3] = {"foot", "leg", "thigh"};
+  for (const char* s : segs) {
+    sg << "," << s << "_angle_deg," << s << "_omega_radps," << s << "_alpha_radps2," << s
+       << "_com_x_m," << s << "_com_y_m," << s << "_com_vx_mps," << s << "_com_vy_mps," << s
+       << "_com_ax_mps2," << s << "_com_ay_mps2";
+  }
+  sg << "\n";
+  an << "frame,time_s,hip_flexion_deg,knee_flexion_deg,ankle_dorsiflexion_deg\n";
+  const double ang[3] = {std::atan2(kMeta[1] - 0.0, kMeta[0] - (-0.05)) * 180 / M_PI,
+                         std::atan2(kCond[1] - kMall[1], kCond[0] - kMall[0]) * 180 / M_PI,
+                         std::atan2(kTroch[1] - kCond[1], kTroch[0] - kCond[0]) * 180 / M_PI};
+  for (int i = 0; i <= 25; ++i) {
+    const double t = i / 25.0;
+    lm << i << "," << t << "," << kTroch[0] << "," << kTroch[1] << "," << kCond[0] << ","
+       << kCond[1] << "," << kMall[0] << "," << kMall[1] << "," << kMeta[0] << "," << kMeta[1]
+       << "\n";
+    sg << i << "," << t;
+    for (int k = 0; k < 3; ++k) {
+      double c[2];
+      Com(k, c);
+      sg << "," << ang[k] << ",0,0," << c[0] << "," << c[1] << ",0,0,0,0";
+    }
+    sg << "\n";
+    an << i << "," << t << ",,0,90\n";
+  }
+  Write(dir / "landmarks_m.csv", lm.str());
+  Write(dir / "segments.csv", sg.str());
+  Write(dir / "angles.csv", an.str());
+  std::ostringstream j;
+  j << R"({"walking_direction": "left_to_right", "sample_rate_hz": 25,
+  "consistent_fit": {"applied": false, "note": "test", "residual_rms_m": 0, "fitted_lengths_m": {}},
+  "model": {
+    "foot": {"proximal": "malleolus", "distal": "metatarsal", "axis_from": "heel", "axis_to": "metatarsal",
+             "length_m": 0.17, "mass_kg": 1.0, "com_from_proximal_m": 0.085, "inertia_kgm2": 0.003, "source": "test"},
+    "leg": {"proximal": "condyle", "distal": "malleolus", "axis_from": "malleolus", "axis_to": "condyle",
+            "length_m": 0.42, "mass_kg": 3.0, "com_from_proximal_m": 0.182, "inertia_kgm2": 0.04, "source": "test"},
+    "thigh": {"proximal": "trochanter", "distal": "condyle", "axis_from": "condyle", "axis_to": "trochanter",
+              "length_m": 0.40, "mass_kg": 7.0, "com_from_proximal_m": 0.173, "inertia_kgm2": 0.1, "source": "test"}},
+  "missing_segments": [{"segment": "hat", "reason": "landmark 'shoulder' not in the input"}],
+  "events": [],
+  "filters": {"malleolus_x_m": {"cutoff_hz": 6.0}}})";
+  Write(dir / "kinematics.json", j.str());
+  return dir;
+}
+
+fs::path MakeForces(const std::string& name, const std::string& mutate = "") {
+  const fs::path p = fs::path(SAGITTA_BINARY_DIR) / "dynamics_cli_test" / (name + "_forces.csv");
+  fs::create_directories(p.parent_path());
+  std::ostringstream f;
+  f << "time_s,fx_N,fy_N,cop_x_m\n";
+  for (int i = 0; i <= 1000; ++i) {
+    if (mutate == "nan" && i == 500) {
+      f << "0.5,0,NaN,0.05\n";
+      continue;
+    }
+    const double t = (mutate == "backwards" && i == 700) ? 0.5 : i / 1000.0;
+    f << t << ",0," << kFy << "," << kCop << "\n";
+  }
+  Write(p, f.str());
+  return p;
+}
+
+fs::path MakeSubject(const std::string& name, double mass) {
+  const fs::path p = fs::path(SAGITTA_BINARY_DIR) / "dynamics_cli_test" / (name + "_subject.yml");
+  Write(p, "mass_kg: " + std::to_string(mass) + "\n");
+  return p;
+}
+
+// First data row of a CSV as name -> value.
+std::vector<std::pair<std::string, std::string>> FirstRow(const fs::path& p) {
+  std::ifstream f(p);
+  std::string h, r;
+  std::getline(f, h);
+  std::getline(f, r);
+  std::vector<std::pair<std::string, std::string>> out;
+  std::istringstream hs(h), rs(r);
+  std::string a, b;
+  while (std::getline(hs, a, ',')) {
+    std::getline(rs, b, ',');
+    out.emplace_back(a, b);
+  }
+  return out;
+}
+
+double Cell(const std::vector<std::pair<std::string, std::string>>& row, const std::string& name) {
+  for (const auto& [k, v] : row) {
+    if (k == name) return v.empty() ? NAN : std::stod(v);
+  }
+  ADD_FAILURE() << "no column " << name;
+  return NAN;
+}
+
+std::string Args(const fs::path& kin, const fs::path& forces, const fs::path& subject,
+                 const fs::path& out) {
+  return "dynamics --kinematics " + kin.string() + " --forces " + forces.string() +
+         " --subject " + subject.string() + " --out " + out.string();
+}
+
+// Static moment on the distal segment at joint J (x of J), Winter's convention.
+double StaticMoment(double jx, int segments_below) {
+  double m = -(kCop - jx) * kFy;
+  for (int k = 0; k < segments_below; ++k) {
+    double c[2];
+    Com(k, c);
+    m += kMass[k] * kG * (c[0] - jx);
+  }
+  return m;
+}
+
+TEST(DynamicsCli, StandingLegMatchesStatics) {
+  const fs::path kin = MakeKinematicsDir("standing");
+  const fs::path out = fs::path(SAGITTA_BINARY_DIR) / "dynamics_cli_test" / "standing_out";
+  fs::remove_all(out);
+  const auto r = RunSagitta(Args(kin, MakeForces("ok"), MakeSubject("ok", 70.0), out));
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto row = FirstRow(out / "joint_loads.csv");
+  const double jx[3] = {kMall[0], kCond[0], kTroch[0]};
+  const char* names[3] = {"ankle", "knee", "hip"};
+  double below = 0;
+  for (int j = 0; j < 3; ++j) {
+    below += kMass[j];
+    const std::string n = names[j];
+    EXPECT_NEAR(Cell(row, n + "_fx_N"), 0.0, 1e-6);
+    EXPECT_NEAR(Cell(row, n + "_fy_N"), -(kFy - below * kG), 1e-6 * kFy) << n;
+    EXPECT_NEAR(Cell(row, n + "_moment_Nm"), StaticMoment(jx[j], j + 1), 1e-6 * 30) << n;
+  }
+  EXPECT_NEAR(Cell(row, "ankle_power_W"), 0.0, 1e-9);
+  EXPECT_TRUE(std::isnan(Cell(row, "hip_power_W")));  // no ½HAT: hip power not computable
+  std::ifstream js(out / "dynamics.json");
+  const std::string json((std::istreambuf_iterator<char>(js)), std::istreambuf_iterator<char>());
+  EXPECT_THAT(json, HasSubstr("\"absent_segments\""));
+  EXPECT_THAT(json, HasSubstr("\"hat\""));
+  EXPECT_THAT(json, HasSubstr("\"convention\": \"winter\""));
+  EXPECT_TRUE(fs::exists(out / "joint_loads_cycles.csv"));
+}
+
+TEST(DynamicsCli, ClinicalPerKgFlipsAnkleAndHipSigns) {
+  const fs::path kin = MakeKinematicsDir("standing_clin");
+  const fs::path out = fs::path(SAGITTA_BINARY_DIR) / "dynamics_cli_test" / "standing_clin_out";
+  fs::remove_all(out);
+  const auto r = RunSagitta(Args(kin, MakeForces("okc"), MakeSubject("okc", 70.0), out) +
+                            " --convention clinical --per-kg");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto row = FirstRow(out / "joint_loads.csv");
+  EXPECT_NEAR(Cell(row, "ankle_moment_Nm_per_kg"), -StaticMoment(kMall[0], 1) / 70.0, 1e-6);
+  EXPECT_NEAR(Cell(row, "knee_moment_Nm_per_kg"), StaticMoment(kCond[0], 2) / 70.0, 1e-6);
+  EXPECT_NEAR(Cell(row, "hip_moment_Nm_per_kg"), -StaticMoment(kTroch[0], 3) / 70.0, 1e-6);
+}
+
+void ExpectOneLineError(const sagitta::testing::RunResult& r, const std::string& what,
+                        const fs::path& out) {
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_THAT(r.output, HasSubstr(what));
+  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+  EXPECT_FALSE(fs::exists(out / "dynamics.json"));
+}
+
+TEST(DynamicsCli, BadInputIsOneLineExitThree) {
+  const fs::path kin = MakeKinematicsDir("bad");
+  const fs::path out = fs::path(SAGITTA_BINARY_DIR) / "dynamics_cli_test" / "bad_out";
+  fs::remove_all(out);
+  const fs::path subj = MakeSubject("good", 70.0);
+  ExpectOneLineError(RunSagitta(Args(kin, MakeForces("nan", "nan"), subj, out)), "fy_N", out);
+  ExpectOneLineError(RunSagitta(Args(kin, MakeForces("back", "backwards"), subj, out)), "time_s", out);
+  ExpectOneLineError(RunSagitta(Args(kin, MakeForces("late"), subj, out) + " --force-time-offset 100"),
+                     "no overlap", out);
+  ExpectOneLineError(RunSagitta(Args(kin, MakeForces("neg"), MakeSubject("neg", -5.0), out)),
+                     "mass_kg", out);
+}
+
+}  // namespace
