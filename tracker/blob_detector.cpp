@@ -219,12 +219,15 @@ cv::Point2d FitKnownRadius(const std::vector<cv::Point2f>& boundary, double radi
   float mr = 0;
   cv::minEnclosingCircle(boundary, mc, mr);
   cv::Point2d c(mc.x, mc.y);
+  // Arc points: near the enclosing circle (its radius can fall short of `radius` by the blur
+  // of the occluder's edge).
+  const double band = std::min(radius, static_cast<double>(mr)) - 0.7;
   for (int iter = 0; iter < 20; ++iter) {
     double a00 = 0, a01 = 0, a11 = 0, b0 = 0, b1 = 0;
     int n = 0;
     for (const cv::Point2f& p : boundary) {
       const double dx = c.x - p.x, dy = c.y - p.y, d = std::hypot(dx, dy);
-      if (d < radius - 0.7 || d < 1e-9) continue;
+      if (d < band || d < 1e-9) continue;
       const double jx = dx / d, jy = dy / d, r = d - radius;
       a00 += jx * jx;
       a01 += jx * jy;

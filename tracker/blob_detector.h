@@ -30,8 +30,9 @@ struct BlobDetectorOptions {
   // Accepted blob area at the detection threshold, px^2.
   double min_area_px = 5.0;
   double max_area_px = 3000.0;
-  // Minimum circularity in [0, 1] (1 = disc; a floor stripe or a partial blob scores low).
-  double min_circularity = 0.55;
+  // Minimum circularity in [0, 1] (1 = disc; a floor stripe scores ~0.1, a half-covered
+  // disc ~0.45: partly covered markers reach the tracker, which fits their circle).
+  double min_circularity = 0.35;
   // Minimum contrast: peak minus local background, grey levels.
   double min_contrast = 40.0;
   void Check() const;

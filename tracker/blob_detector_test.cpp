@@ -16,7 +16,9 @@ namespace {
 TEST(BlobDetector, SubpixelCentroidOfRenderedDiscs) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(0, 1);
-  BlobDetector det(BlobDetectorOptions{});
+  BlobDetectorOptions opt;
+  opt.threshold = 150;  // the test background is 40..90
+  BlobDetector det(opt);
   double sum2 = 0, worst = 0;
   int n = 0;
   for (int trial = 0; trial < 40; ++trial) {
@@ -61,7 +63,8 @@ TEST(BlobDetector, WindowGivesSameCentroidAsFullFrame) {
   EXPECT_FALSE(win[0].touches_roi_border);
 }
 
-// A floor stripe and a half-hidden disc are not accepted as round markers.
+// A floor stripe is not a marker; a half-hidden disc is kept (the tracker fits its circle) but
+// scores far below an intact one.
 TEST(BlobDetector, RejectsStripeAndHalfDisc) {
   std::mt19937 rng(4);
   cv::Mat1f img = testclip::Background({300, 200}, 9);
@@ -73,16 +76,22 @@ TEST(BlobDetector, RejectsStripeAndHalfDisc) {
   BlobDetector det(BlobDetectorOptions{});
   std::vector<Blob> blobs;
   det.Detect(frame, cv::Rect(0, 0, 300, 200), &blobs);
-  ASSERT_EQ(blobs.size(), 1u);
-  EXPECT_NEAR(blobs[0].center.x, 60, 0.2);
-  EXPECT_GT(blobs[0].circularity, 0.85);
+  ASSERT_EQ(blobs.size(), 2u);
+  const Blob& intact = blobs[0].center.x < 100 ? blobs[0] : blobs[1];
+  const Blob& half = blobs[0].center.x < 100 ? blobs[1] : blobs[0];
+  EXPECT_NEAR(intact.center.x, 60, 0.2);
+  EXPECT_GT(intact.circularity, 0.85);
+  EXPECT_LT(half.circularity, 0.65);
+  EXPECT_LT(half.area_px, 0.65 * intact.area_px * 36.0 / 25.0);
 }
 
 // A disc 10..45 % covered by a straight occluder: the centroid of what is left is biased by
 // up to ~0.3 radius; the known-radius circle through the uncovered arc recovers the centre.
 TEST(BlobDetector, KnownRadiusFitOfPartlyCoveredDisc) {
   std::mt19937 rng(8);
-  BlobDetector det(BlobDetectorOptions{});
+  BlobDetectorOptions opt;
+  opt.threshold = 150;
+  BlobDetector det(opt);
   const double r = 5.0;
   // Reference edge radius from the uncovered disc.
   cv::Mat1f ref = testclip::Background({80, 80}, 2);
@@ -106,6 +115,7 @@ TEST(BlobDetector, KnownRadiusFitOfPartlyCoveredDisc) {
     cv::rectangle(img, cv::Rect(x_edge, 20, 20, 40), 60, cv::FILLED);
     std::vector<Blob> blobs;
     BlobDetectorOptions o;
+    o.threshold = 150;
     o.min_circularity = 0.1;
     BlobDetector loose(o);
     loose.Detect(testclip::ToFrame(img, 1.0, rng), cv::Rect(0, 0, 80, 80), &blobs);

@@ -178,11 +178,6 @@ class LegTracker {
     std::vector<Blob> cand;
     for (const Blob& b : all_candidates) {
       if (b.touches_roi_border || IsStatic(b.center, statics_, opt_.static_radius_px)) continue;
-      // A marker cut by the image edge is partly outside: its centre cannot be measured.
-      const double m = b.radius_px + 1.5;
-      if (b.center.x < m || b.center.y < m || b.center.x > image_.width - 1 - m ||
-          b.center.y > image_.height - 1 - m)
-        continue;
       cand.push_back(b);
     }
     const int n = kNumLandmarks, m = static_cast<int>(cand.size());
@@ -271,18 +266,33 @@ class LegTracker {
       if (j >= 0) partial = cand[j].area_px < opt_.min_area_ratio * ref_area_[i];
       if (j < 0 || partial) {
         ++lost_run_[i];
-        if (partial) out.flags.push_back(Cat("partly_hidden:", LandmarkName(kAllLandmarks[i])));
+        if (partial)
+          out.flags.push_back(Cat("partly_hidden:", LandmarkName(kAllLandmarks[i]), "(area ",
+                                  std::lround(100 * cand[j].area_px / ref_area_[i]), "%)"));
         else if (rejected[i]) out.flags.push_back(Cat("body_model_reject:", LandmarkName(kAllLandmarks[i])));
         continue;
       }
       const Blob& b = cand[j];
       const double r_area = b.area_px / ref_area_[i];
       cv::Point2d centre = b.center;
-      if (r_area < opt_.partial_area_ratio) {
+      // A marker cut by the image edge is partly outside it.
+      const double edge = b.radius_px + 1.5;
+      const bool edge_cut = b.center.x < edge || b.center.y < edge ||
+                            b.center.x > image_.width - 1 - edge ||
+                            b.center.y > image_.height - 1 - edge;
+      // A partly covered disc is lopsided: its centroid leaves the centre of its enclosing
+      // circle (a motion-blurred disc stays symmetric and keeps its centroid).
+      cv::Point2f mc;
+      float mr = 0;
+      if (!b.boundary.empty()) cv::minEnclosingCircle(b.boundary, mc, mr);
+      const bool lopsided = !b.boundary.empty() &&
+                            cv::norm(cv::Point2d(mc.x, mc.y) - b.center) > 0.1 * ref_edge_[i];
+      if ((r_area < opt_.partial_area_ratio && lopsided) || edge_cut) {
         // Partly covered (arm, image edge): the centroid of what is left is biased toward the
         // uncovered side; the marker's circle through the uncovered arc is not.
         centre = FitKnownRadius(b.boundary, ref_edge_[i], b.center);
-        out.flags.push_back(Cat("partly_hidden_fit:", LandmarkName(kAllLandmarks[i])));
+        out.flags.push_back(Cat("partly_hidden_fit:", LandmarkName(kAllLandmarks[i]), "(area ",
+                                std::lround(100 * r_area), "%)"));
       }
       filter_[i].Correct(centre);
       lost_run_[i] = 0;
@@ -516,22 +526,29 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
   size_t max_moving = 0, max_any = 0;
   bool ended = false;
   auto direction_from = [&](size_t upto, bool* rtl, std::string* evidence) {
-    // The body translates across the image: compare where the moving blobs are early and late.
-    const size_t q = std::max<size_t>(1, upto / 4);
-    double early = 0, late = 0;
-    int ne = 0, nl = 0;
+    // The body translates across the image: compare where the moving blobs are in the first
+    // and the last quarter of the frames that show any (the subject may still be entering).
+    std::vector<std::pair<size_t, double>> with;  // frame index, mean x of its moving blobs
     for (size_t k = 0; k < upto; ++k) {
-      for (const Blob& b : Moving(buf[k].blobs, statics, opt.static_radius_px)) {
-        if (k < q) { early += b.center.x; ++ne; }
-        if (k + q >= upto) { late += b.center.x; ++nl; }
-      }
+      const std::vector<Blob> mv = Moving(buf[k].blobs, statics, opt.static_radius_px);
+      if (mv.empty()) continue;
+      double x = 0;
+      for (const Blob& b : mv) x += b.center.x;
+      with.emplace_back(k, x / mv.size());
     }
-    if (ne == 0 || nl == 0) return false;
-    const double shift = late / nl - early / ne;
+    if (with.size() < 8) return false;
+    const size_t q = with.size() / 4;
+    double early = 0, late = 0;
+    for (size_t i = 0; i < q; ++i) {
+      early += with[i].second;
+      late += with[with.size() - 1 - i].second;
+    }
+    const double shift = (late - early) / q;
     if (std::abs(shift) < 10.0) return false;
     *rtl = shift < 0;
     *evidence = Cat("moving markers shift ", std::lround(shift), " px in x over ",
-                    std::lround(1000 * (buf[upto - 1].time_s - buf[0].time_s)), " ms");
+                    std::lround(1000 * (buf[with.back().first].time_s - buf[with.front().first].time_s)),
+                    " ms");
     return true;
   };
   bool rtl = false;
@@ -576,8 +593,8 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
     if (!statics_done && span >= opt.static_window_s) {
       statics = FindStaticBlobs(buf, opt.static_radius_px, opt.static_fraction);
       statics_done = true;
-      have_direction = direction_from(buf.size(), &rtl, &evidence);
     }
+    if (statics_done && !have_direction) have_direction = direction_from(buf.size(), &rtl, &evidence);
     if (statics_done && have_direction) {
       try_label();
       if (label_k >= 0) break;

@@ -47,7 +47,7 @@ struct TrackOptions {
   double length_tolerance = 0.15;
   // A blob smaller than this fraction of the marker's reference area is a partly hidden
   // marker: its centroid is biased, so it is not reported `tracked`.
-  double min_area_ratio = 0.6;
+  double min_area_ratio = 0.55;
   // Between min_area_ratio and this, the marker is partly covered: its centre is fitted as the
   // circle of the marker's edge radius through the uncovered arc (FitKnownRadius).
   double partial_area_ratio = 0.85;
