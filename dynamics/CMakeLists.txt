@@ -1,7 +1,11 @@
 sagitta_add_library(dynamics
-  SOURCES newton_euler.cpp
+  SOURCES newton_euler.cpp multibody.cpp forward.cpp forces.cpp dynamics.cpp
   DEPS sagitta_kinematics sagitta_core Eigen3::Eigen)
 
 sagitta_add_test(dynamics tests
-  SOURCES newton_euler_test.cpp
+  SOURCES newton_euler_test.cpp multibody_test.cpp forward_test.cpp forces_test.cpp
+  DEPS sagitta_dynamics)
+
+sagitta_add_test(dynamics winter_pipeline
+  SOURCES winter_pipeline_test.cpp
   DEPS sagitta_dynamics)
