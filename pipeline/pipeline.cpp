@@ -4,8 +4,6 @@
 #include <cmath>
 #include <map>
 
-#include <yaml-cpp/yaml.h>
-
 #include "core/csv.h"
 #include "core/error.h"
 #include "core/io.h"
@@ -200,20 +198,28 @@ PipelineReport RunSample(const fs::path& out, const SynthOptions& synth) {
   EnsureDirectory(out);
   SynthesizeDataset(synth, data);
 
-  // The plane board's description written by synth (docs/formats.md: calib/plane.yml).
-  const fs::path plane_yml = data / "calib" / "plane.yml";
-  YAML::Node plane;
-  try {
-    plane = YAML::LoadFile(plane_yml.string());
-  } catch (const YAML::Exception& e) {
-    throw InputError(Cat(plane_yml.string(), ": cannot read: ", e.what()));
+  // The boards used by synth (synth.json "calibration": views and plane boards may differ).
+  const fs::path synth_json = data / "synth.json";
+  const nlohmann::json meta = ReadJsonFile(synth_json);
+  auto board_of = [&](const char* which) {
+    BoardSpec board;
+    try {
+      const nlohmann::json& b = meta.at("calibration").at(which);
+      const std::string spec = b.at("board").get<std::string>();
+      if (std::sscanf(spec.c_str(), "%dx%d", &board.columns, &board.rows) != 2) {
+        throw InputError(Cat(synth_json.string(), ": field 'calibration.", which, ".board': '", spec,
+                             "' is not like 9x6"));
+      }
+      board.square_m = b.at("square_m").get<double>();
+    } catch (const nlohmann::json::exception&) {
+      throw InputError(Cat(synth_json.string(), ": missing field 'calibration.", which, ".board/square_m'"));
+    }
+    return board;
+  };
+  const nlohmann::json& origin = meta["calibration"]["plane"]["origin_m"];
+  if (!origin.is_array() || origin.size() != 2) {
+    throw InputError(Cat(synth_json.string(), ": field 'calibration.plane.origin_m' must be [X, Y]"));
   }
-  BoardSpec board;
-  const std::string spec = plane["board"].as<std::string>();
-  if (std::sscanf(spec.c_str(), "%dx%d", &board.columns, &board.rows) != 2) {
-    throw InputError(Cat(plane_yml.string(), ": field 'board': '", spec, "' is not like 9x6"));
-  }
-  board.square_m = plane["square_m"].as<double>();
 
   PipelineOptions o;
   o.video = data / "clip.mp4";
@@ -224,9 +230,9 @@ PipelineReport RunSample(const fs::path& out, const SynthOptions& synth) {
   CalibrateOptions c;
   c.intrinsics_input = data / "calib" / "views";
   c.plane_image = data / "calib" / "plane.png";
-  c.intrinsics.board = board;
-  c.plane.board = board;
-  c.plane.origin_m = Eigen::Vector2d(plane["origin_m"][0].as<double>(), plane["origin_m"][1].as<double>());
+  c.intrinsics.board = board_of("views");
+  c.plane.board = board_of("plane");
+  c.plane.origin_m = Eigen::Vector2d(origin[0].get<double>(), origin[1].get<double>());
   o.calibrate = c;
   return RunPipeline(o);
 }
