@@ -9,3 +9,5 @@ sagitta_add_test(tracker unit
   SOURCES blob_detector_test.cpp hungarian_test.cpp marker_filter_test.cpp video_frames_test.cpp
           tracker_test.cpp
   DEPS sagitta_tracker)
+sagitta_add_test(tracker synth SOURCES tracker_synth_test.cpp DEPS sagitta_tracker
+  FIXTURES synth_default synth_rtl_50fps synth_1080p)

@@ -1,0 +1,114 @@
+// The numbers on `sagitta synth` clips (testdata fixtures: several seeds, both
+// directions, 25 and 50 fps, 720p and 1080p), against the renderer's truth_px.csv:
+//   visible markers: RMS <= 0.3 px, max <= 1.5 px; 0 label swaps; >= 99.5 % of visible
+//   marker-frames `tracked`; a hidden marker (visible = 0) never `tracked`; trochanter gaps
+//   (arm swing) of <= 6 frames filled with RMS <= 2 px and flagged `filled`.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+
+#include <gtest/gtest.h>
+
+#include "core/csv.h"
+#include "tracker/tracker.h"
+
+namespace sagitta {
+namespace {
+namespace fs = std::filesystem;
+
+struct Case {
+  const char* fixture;
+  bool native;
+};
+
+std::ostream& operator<<(std::ostream& os, const Case& c) {
+  return os << c.fixture << (c.native ? "/native" : "/25Hz");
+}
+
+class SynthClip : public ::testing::TestWithParam<Case> {};
+
+TEST_P(SynthClip, MeetsTheTrackingBars) {
+  const fs::path dir = fs::path(SAGITTA_BINARY_DIR) / "testdata" / GetParam().fixture;
+  const TimeSeries truth = ReadTimeSeriesCsv(dir / "truth_px.csv");
+  std::map<long long, size_t> row;
+  for (size_t r = 0; r < truth.rows(); ++r) row[truth.frame()[r]] = r;
+  TrackOptions opt;
+  opt.sampling.native = GetParam().native;
+  const TrackResult res = TrackVideo(dir / "clip.mp4", opt);
+
+  // Trochanter gaps can be filled only between its first and last tracked frames.
+  long long first_t = -1, last_t = -1;
+  for (const TrackedFrame& f : res.frames)
+    if (f.points[LandmarkIndex(Landmark::kTrochanter)].status == MarkerStatus::kTracked) {
+      if (first_t < 0) first_t = f.frame;
+      last_t = f.frame;
+    }
+  double sum2 = 0, worst = 0, fill2 = 0;
+  int visible = 0, tracked = 0, hidden_tracked = 0, swaps = 0, filled = 0, gap_frames_unfilled = 0;
+  for (const TrackedFrame& f : res.frames) {
+    const size_t r = row.at(f.frame);
+    EXPECT_NEAR(f.time_s, truth.time_s()[r], 1e-6) << "frame " << f.frame;
+    for (Landmark l : kAllLandmarks) {
+      const int i = LandmarkIndex(l);
+      const std::string n(LandmarkName(l));
+      const cv::Point2d t(truth.Column(n + "_x_px")[r], truth.Column(n + "_y_px")[r]);
+      const bool vis = truth.Column(n + "_visible")[r] > 0.5;
+      const TrackedPoint& p = f.points[i];
+      const double e = cv::norm(p.p - t);
+      if (!vis) {
+        if (p.status == MarkerStatus::kTracked) ++hidden_tracked;
+        const bool in_image = t.x > 10 && t.y > 10 && t.x < res.video_info.width - 10 &&
+                              t.y < res.video_info.height - 10;
+        if (l == Landmark::kTrochanter && in_image && f.frame > first_t && f.frame < last_t &&
+            f.points[LandmarkIndex(Landmark::kShoulder)].status == MarkerStatus::kTracked) {
+          // An arm-swing gap while the body is in view: must be filled (the gaps are <= 6).
+          if (p.status == MarkerStatus::kFilled) {
+            fill2 += e * e;
+            ++filled;
+          } else {
+            ++gap_frames_unfilled;
+          }
+        }
+        continue;
+      }
+      ++visible;
+      if (p.status != MarkerStatus::kTracked) continue;
+      ++tracked;
+      sum2 += e * e;
+      worst = std::max(worst, e);
+      for (Landmark o : kAllLandmarks) {
+        if (o == l) continue;
+        const std::string on(LandmarkName(o));
+        const cv::Point2d to(truth.Column(on + "_x_px")[r], truth.Column(on + "_y_px")[r]);
+        if (cv::norm(p.p - to) < e) ++swaps;
+      }
+    }
+  }
+  const double rms = std::sqrt(sum2 / tracked), frac = static_cast<double>(tracked) / visible;
+  const double fill_rms = filled ? std::sqrt(fill2 / filled) : 0.0;
+  std::printf("[ figures  ] %s %s: frames %zu, RMS %.3f px, max %.3f px, tracked %d/%d = %.2f %%, "
+              "hidden tracked %d, swaps %d, trochanter filled %d (RMS %.2f px), unfilled %d\n",
+              GetParam().fixture, GetParam().native ? "native" : "25 Hz", res.frames.size(), rms,
+              worst, tracked, visible, 100 * frac, hidden_tracked, swaps, filled, fill_rms,
+              gap_frames_unfilled);
+  EXPECT_LE(rms, 0.3);
+  EXPECT_LE(worst, 1.5);
+  EXPECT_EQ(swaps, 0);
+  EXPECT_GE(frac, 0.995);
+  EXPECT_EQ(hidden_tracked, 0);
+  EXPECT_GT(filled, 0);
+  EXPECT_EQ(gap_frames_unfilled, 0);
+  EXPECT_LE(fill_rms, 2.0);
+  const bool rtl = std::string(GetParam().fixture).find("rtl") != std::string::npos;
+  EXPECT_EQ(res.right_to_left, rtl);
+}
+
+INSTANTIATE_TEST_SUITE_P(Fixtures, SynthClip,
+                         ::testing::Values(Case{"synth_default", false},
+                                           Case{"synth_rtl_50fps", false},
+                                           Case{"synth_rtl_50fps", true},
+                                           Case{"synth_1080p", false}));
+
+}  // namespace
+}  // namespace sagitta
