@@ -28,8 +28,18 @@ sagitta_add_test(synth unit
   SOURCES gait_model_test.cpp camera_model_test.cpp scene_test.cpp grf_test.cpp
   DEPS sagitta_synth)
 
-# End-to-end checks of a rendered dataset (the synth_default fixture and its siblings).
-sagitta_add_test(synth dataset
-  SOURCES synth_test.cpp
-  DEPS sagitta_synth
-  FIXTURES synth_default synth_rtl_50fps)
+# End-to-end checks of rendered datasets, one executable per fixture (synth_test.cpp compiled
+# with the fixture's name; testdata/CMakeLists.txt renders them).
+foreach(fixture synth_default synth_rtl_50fps)
+  string(REPLACE "synth_" "dataset_" name ${fixture})
+  sagitta_add_test(synth ${name}
+    SOURCES synth_test.cpp
+    DEPS sagitta_synth
+    FIXTURES ${fixture})
+  if(SAGITTA_BUILD_TESTS)
+    target_compile_definitions(synth_${name} PRIVATE SAGITTA_SYNTH_FIXTURE="${fixture}")
+    if(fixture STREQUAL "synth_default")
+      target_compile_definitions(synth_${name} PRIVATE SAGITTA_SYNTH_DEFAULT_FIXTURE=1)
+    endif()
+  endif()
+endforeach()

@@ -1,10 +1,12 @@
 // The periodic gait model against Winter's raw Table A.1 and his published figures.
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include "core/csv.h"
 #include "synth/gait_model.h"
 
 namespace sagitta::synth {
@@ -56,12 +58,32 @@ TEST(GaitModel, SegmentLengthsKeepSkinMarkerVariation) {
   // Medians seen in Winter's filtered data (README_upstream.txt): hip-knee 0.314 m, knee-ankle 0.421 m.
   EXPECT_NEAR(Median(thigh), 0.314, 0.005);
   EXPECT_NEAR(Median(leg), 0.421, 0.005);
-  // Not rigid: the markers move on the skin by several mm over the stride, but not by cm.
-  for (const auto* v : {&thigh, &leg}) {
-    const auto [lo, hi] = std::minmax_element(v->begin(), v->end());
-    EXPECT_GT(*hi - *lo, 0.004);
-    EXPECT_LT(*hi - *lo, 0.040);
-  }
+  // Not rigid: the length ranges over the stride are those of Winter's own filtered markers
+  // (Table A.2), within a factor 1.5.
+  CsvReadOptions read;
+  read.text_suffixes = {"state"};
+  const TimeSeries a2 =
+      ReadTimeSeriesCsv(std::string(SAGITTA_TESTDATA_DIR) + "/winter/winter_A2_filtered_marker_kinematics.flat.csv", read);
+  auto range = [](const std::vector<double>& v) {
+    const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+    return *hi - *lo;
+  };
+  auto a2_length = [&](const std::string& p, const std::string& d) {
+    std::vector<double> v;
+    for (std::size_t r = 0; r < a2.rows(); ++r) {
+      v.push_back(std::hypot(a2.Column(p + "_x_m")[r] - a2.Column(d + "_x_m")[r],
+                             a2.Column(p + "_y_m")[r] - a2.Column(d + "_y_m")[r]));
+    }
+    return v;
+  };
+  const double a2_thigh = range(a2_length("hip_greater_trochanter", "knee_lat_femoral_epicondyle"));
+  const double a2_leg = range(a2_length("knee_lat_femoral_epicondyle", "ankle_lat_malleolus"));
+  EXPECT_GT(a2_thigh, 0.005);  // 8.0 mm in A.2
+  EXPECT_GT(a2_leg, 0.030);    // 35.4 mm in A.2
+  EXPECT_GT(range(thigh), a2_thigh / 1.5);
+  EXPECT_LT(range(thigh), a2_thigh * 1.5);
+  EXPECT_GT(range(leg), a2_leg / 1.5);
+  EXPECT_LT(range(leg), a2_leg * 1.5);
 }
 
 TEST(GaitModel, HeelContactIsOnTheGroundAndToeOffAtTheToe) {

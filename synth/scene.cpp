@@ -111,7 +111,7 @@ void CoverFractions(const cv::Point2d& c, double r, const std::vector<std::vecto
 }
 
 // Body colours (BGR).
-const cv::Vec3d kShirt(150, 95, 55), kPants(70, 55, 50), kSkin(125, 155, 205), kShoe(40, 38, 36),
+const cv::Vec3d kShirt(150, 95, 55), kPants(70, 55, 50), kSkin(95, 120, 165), kShoe(40, 38, 36),
     kHair(30, 35, 45);
 
 }  // namespace
@@ -226,9 +226,10 @@ FrameTruth SceneRenderer::Render(const Walk& walk, double t, int frame_index, cv
         CapsuleOutline(camera_, arm[0], arm[1], 0.050, 0.042),
         CapsuleOutline(camera_, arm[1], arm[2], 0.040, 0.032),
         CapsuleOutline(camera_, arm[2], arm[3], 0.038, 0.030)};
-    FillAA(out, parts[0], Shade(kShirt, gain * 1.08));
-    FillAA(out, parts[1], Shade(kSkin, gain));
-    FillAA(out, parts[2], Shade(kSkin, gain * 0.95));
+    // Long sleeves (a shade darker than the trunk), bare hand.
+    FillAA(out, parts[0], Shade(kShirt, gain * 0.85));
+    FillAA(out, parts[1], Shade(kShirt, gain * 0.80));
+    FillAA(out, parts[2], Shade(kSkin, gain));
     if (polys != nullptr) *polys = parts;
   };
   auto draw_leg = [&](const cv::Point3d& hip, const cv::Point3d& knee, const cv::Point3d& ankle,

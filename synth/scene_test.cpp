@@ -99,7 +99,7 @@ TEST(Checkerboard, DetectedCornersAreTheProjectedCorners) {
       if (l && b) corner_hit[2] = true;
       if (r && b) corner_hit[3] = true;
     }
-    if (v % 5 != 0) continue;  // detection is the slow part: check a third of the views
+    if (v % 7 != 0) continue;  // detection is the slow part: check three views
     cv::Mat img(cam.height, cam.width, CV_8UC3, cv::Scalar(120, 120, 120));
     RenderBoard(cam, rays, board, poses[v].r, poses[v].t, img);
     cv::Mat grey;
@@ -109,12 +109,18 @@ TEST(Checkerboard, DetectedCornersAreTheProjectedCorners) {
         << "view " << v;
     ASSERT_EQ(found.size(), truth.size());
     // The detector may order the grid from either end.
-    double e1 = 0, e2 = 0;
+    const bool reversed = cv::norm(cv::Point2d(found[0]) - truth[0]) > 5.0;
+    cv::Point2d bias(0, 0);
+    double worst = 0;
     for (std::size_t i = 0; i < found.size(); ++i) {
-      e1 = std::max(e1, cv::norm(cv::Point2d(found[i]) - truth[i]));
-      e2 = std::max(e2, cv::norm(cv::Point2d(found[i]) - truth[truth.size() - 1 - i]));
+      const cv::Point2d d = cv::Point2d(found[i]) - truth[reversed ? truth.size() - 1 - i : i];
+      bias += d * (1.0 / found.size());
+      worst = std::max(worst, cv::norm(d));
     }
-    EXPECT_LT(std::min(e1, e2), 0.15) << "view " << v;
+    // No systematic offset (a half-pixel convention error would show as 0.5 px); the single
+    // worst corner is limited by the detector on strongly distorted, large squares.
+    EXPECT_LT(cv::norm(bias), 0.03) << "view " << v;
+    EXPECT_LT(worst, 0.3) << "view " << v;
   }
   for (int c = 0; c < 4; ++c) EXPECT_TRUE(corner_hit[c]) << "image corner " << c;
 }

@@ -1,9 +1,10 @@
-// End-to-end checks of rendered datasets (CTest fixtures synth_default and synth_rtl_50fps,
+// End-to-end checks of a rendered dataset (the CTest fixture named by SAGITTA_SYNTH_FIXTURE,
 // rendered by `sagitta synth` into <build>/testdata/): the files agree with each other, with the
 // camera, with the pixels of the decoded clip, and with Winter's published numbers.
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <iostream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -14,6 +15,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "core/csv.h"
+#include "core/error.h"
 #include "core/io.h"
 #include "core/landmark_table.h"
 #include "core/subject.h"
@@ -86,10 +88,12 @@ TEST_P(Dataset_, DecodedClipShowsMarkersAtTruthAndHidesOccludedOnes) {
   const auto& ball_lab = j["distractors"]["ball_lab_m"];
   const CameraModel cam = ReadCameraYaml(dir() / "camera_truth.yml");
   const cv::Point2d ball = cam.Project(cv::Point3d(ball_lab[0], ball_lab[1], ball_lab[2]));
-  cv::Mat img;
+  cv::Mat bgr, img;
   int frame = 0, measured = 0, hidden = 0;
   std::vector<double> err;
-  while (cap.read(img)) {
+  while (cap.read(bgr)) {
+    // Luma, as decoded at full resolution (4:2:0 chroma would tint the marker edges).
+    cv::cvtColor(bgr, img, cv::COLOR_BGR2GRAY);
     ASSERT_EQ(img.cols, j["options"]["width"].get<int>());
     for (const auto l : kAllLandmarks) {
       const std::string n(LandmarkName(l));
@@ -115,6 +119,8 @@ TEST_P(Dataset_, DecodedClipShowsMarkersAtTruthAndHidesOccludedOnes) {
   double ss = 0;
   for (double e : err) ss += e * e;
   RecordProperty("centroid_rms_px", std::to_string(std::sqrt(ss / err.size())));
+  std::cout << "[ measured ] decoded-clip centroid error rms " << std::sqrt(ss / err.size()) << " px, max "
+            << *std::max_element(err.begin(), err.end()) << " px over " << measured << " marker-frames\n";
   EXPECT_LT(std::sqrt(ss / err.size()), 0.15);
 }
 
@@ -125,31 +131,69 @@ TEST_P(Dataset_, OcclusionIntervalsMatchTheVisibilityColumn) {
   const auto& intervals = j["occlusion_intervals"]["trochanter"];
   ASSERT_GE(intervals.size(), 4u);  // two arm crossings per stride, ~4 strides
   const int fps = j["fps"];
+  const CameraModel cam = ReadCameraYaml(dir() / "camera_truth.yml");
+  std::vector<bool> in_interval(vis.size(), false);
   for (const auto& iv : intervals) {
     const int a = iv[0], b = iv[1];
     EXPECT_LE(b - a + 1, fps == 50 ? 6 : 3) << "occlusion [" << a << ", " << b << "] too long for the tracker";
-    for (int f = a; f <= b; ++f) EXPECT_EQ(vis[f], 0.0) << f;
-    if (a > 0) EXPECT_EQ(vis[a - 1], 1.0);
+    for (int f = a; f <= b; ++f) {
+      EXPECT_EQ(vis[f], 0.0) << f;
+      in_interval[f] = true;
+    }
+  }
+  // Inside the image, every hidden trochanter frame is an arm occlusion listed in synth.json.
+  const auto& x = px.Column("trochanter_x_px");
+  const auto& y = px.Column("trochanter_y_px");
+  for (std::size_t f = 0; f < vis.size(); ++f) {
+    const bool inside = x[f] > 10 && y[f] > 10 && x[f] < cam.width - 10 && y[f] < cam.height - 10;
+    if (inside && vis[f] == 0.0) {
+      EXPECT_TRUE(in_interval[f]) << "frame " << f;
+    }
   }
   for (const char* other : {"shoulder", "condyle", "malleolus", "heel", "metatarsal"}) {
     EXPECT_TRUE(j["occlusion_intervals"][other].empty()) << other;
   }
 }
 
-TEST_P(Dataset_, AnglesReproduceWintersTableA4) {
+TEST_P(Dataset_, AnglesReproduceWintersTrial) {
   const TimeSeries a = Read(dir() / "truth_angles.csv");
   const auto [klo, khi] = std::minmax_element(a.Column("knee_flexion_deg").begin(), a.Column("knee_flexion_deg").end());
   const auto [hlo, hhi] = std::minmax_element(a.Column("hip_flexion_deg").begin(), a.Column("hip_flexion_deg").end());
-  // Winter A.4 over the trial: knee -3.0 .. 67.3 deg, hip -6.2 .. 24.1 deg. Our knee uses the
-  // femoral condyle -> malleolus line for the leg (A.4: fibula head), and frames are sampled at
-  // 25-50 Hz, so allow 5 deg on the knee and 3 deg on the hip.
-  EXPECT_NEAR(*khi, 67.3, 5.0);
-  EXPECT_NEAR(*klo, -3.0, 5.0);
-  EXPECT_NEAR(*hhi, 24.1, 3.0);
-  EXPECT_NEAR(*hlo, -6.2, 3.0);
-  // Consistency: knee = thigh - leg in every row.
+  // Second method: the same definitions (conventions.md) applied to Winter's raw Table A.1.
+  CsvReadOptions read;
+  read.require_frame = true;
+  const TimeSeries raw = ReadTimeSeriesCsv(std::string(SAGITTA_TESTDATA_DIR) + "/winter/winter_A1_raw_coordinates_cm.flat.csv", read);
+  auto angle = [&](const char* from, const char* to, std::size_t r) {
+    const std::string f(from), t(to);
+    return std::atan2(raw.Column(t + "_y_cm")[r] - raw.Column(f + "_y_cm")[r],
+                      raw.Column(t + "_x_cm")[r] - raw.Column(f + "_x_cm")[r]) * 180.0 / M_PI;
+  };
+  double raw_knee_max = -1e9, raw_knee_min = 1e9, raw_hip_max = -1e9, raw_hip_min = 1e9, fib_knee_max = -1e9;
+  for (std::size_t r = 0; r < raw.rows(); ++r) {
+    const double thigh = angle("knee", "hip", r);
+    const double knee = thigh - angle("ankle", "knee", r), hip = thigh - angle("hip", "ribcage", r);
+    raw_knee_max = std::max(raw_knee_max, knee), raw_knee_min = std::min(raw_knee_min, knee);
+    raw_hip_max = std::max(raw_hip_max, hip), raw_hip_min = std::min(raw_hip_min, hip);
+    fib_knee_max = std::max(fib_knee_max, thigh - angle("ankle", "fibula", r));
+  }
+  // Winter's A.4 knee (67.3 deg peak) uses the fibula head for the leg; with that line the raw
+  // data reproduce it, and the condyle line used here peaks ~6-7 deg lower (61.2 deg).
+  EXPECT_NEAR(fib_knee_max, 67.3, 1.0);
+  // Ours vs the raw trial (smooth 8-harmonic stride, sampled at 25-50 Hz): 2.5 deg.
+  EXPECT_NEAR(*khi, raw_knee_max, 2.5);
+  EXPECT_NEAR(*klo, raw_knee_min, 2.5);
+  EXPECT_GT(*khi, 58.0);
+  // Hip: A.4 gives -6.2 .. 24.1 deg (same definition: thigh - HAT, HAT along hip -> rib cage).
+  EXPECT_NEAR(*hhi, 24.1, 2.0);
+  EXPECT_NEAR(*hlo, -6.2, 2.0);
+  EXPECT_NEAR(*hhi, raw_hip_max, 2.0);
+  EXPECT_NEAR(*hlo, raw_hip_min, 2.0);
+  // Consistency of the columns in every row.
   for (std::size_t r = 0; r < a.rows(); ++r) {
     EXPECT_NEAR(a.Column("knee_flexion_deg")[r], a.Column("thigh_angle_deg")[r] - a.Column("leg_angle_deg")[r], 1e-9);
+    EXPECT_NEAR(a.Column("hip_flexion_deg")[r], a.Column("thigh_angle_deg")[r] - a.Column("hat_angle_deg")[r], 1e-9);
+    EXPECT_NEAR(a.Column("ankle_dorsiflexion_deg")[r],
+                a.Column("foot_angle_deg")[r] - a.Column("leg_angle_deg")[r] + 90.0, 1e-9);
   }
 }
 
@@ -168,11 +212,16 @@ TEST_P(Dataset_, SegmentLengthsVaryLikeSkinMarkersAroundWintersMedians) {
   const auto trunk = length(Landmark::kTrochanter, Landmark::kShoulder);
   EXPECT_NEAR(Median(thigh), 0.314, 0.005);
   EXPECT_NEAR(Median(leg), 0.421, 0.005);
-  for (const auto* v : {&thigh, &leg}) {
-    const auto [lo, hi] = std::minmax_element(v->begin(), v->end());
-    EXPECT_GT(*hi - *lo, 0.004);
-    EXPECT_LT(*hi - *lo, 0.04);
-  }
+  // Skin-marker length changes as in Winter's filtered Table A.2 (ranges over the trial:
+  // hip-knee 8.0 mm, knee-ankle 35.4 mm; see gait_model_test), within a factor 1.5.
+  auto range = [](const std::vector<double>& v) {
+    const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+    return *hi - *lo;
+  };
+  EXPECT_GT(range(thigh), 0.0080 / 1.5);
+  EXPECT_LT(range(thigh), 0.0080 * 1.5);
+  EXPECT_GT(range(leg), 0.0354 / 1.5);
+  EXPECT_LT(range(leg), 0.0354 * 1.5);
   for (double t : trunk) EXPECT_NEAR(t, 0.48, 1e-9);
 }
 
@@ -193,10 +242,13 @@ TEST_P(Dataset_, ForcesAreOneNearFootStanceOfWinter) {
   const double hc = j["force_plate"]["heel_contact_s"], to = j["force_plate"]["toe_off_s"];
   EXPECT_NEAR(peak, 612.1, 1.5);  // Winter A.5: Ry 612.1 N at frame 60 = 1.10 BW
   EXPECT_NEAR(t[1] - t[0], 0.001, 1e-9);
-  // Above 20 N from heel contact to just before toe-off (Winter: 44.4 N at frame 69, 1 dt before TOR).
-  EXPECT_NEAR(first, hc, 0.006);
-  EXPECT_NEAR(last, to, 0.015);
-  EXPECT_NEAR(to - hc, 42 * 1.501 / 105, 1e-6);
+  // Winter's Ry ramps 0 -> 87.1 N from frame 27 to HCR (28) and 44.4 -> 0 N from frame 69 to
+  // TOR (70); with linear interpolation, fy > 20 N starts 0.77 dt before heel contact and ends
+  // 0.45 dt before toe-off.
+  const double dt = 1.501 / 105;
+  EXPECT_NEAR(first, hc - dt * (1.0 - 20.0 / 87.1), 0.0015);
+  EXPECT_NEAR(last, to - dt * 20.0 / 44.4, 0.0015);
+  EXPECT_NEAR(to - hc, 42 * dt, 1e-6);
   // Braking first: in the walking direction fx is negative in early stance.
   const double mirror = j["walking_direction"] == "right_to_left" ? -1.0 : 1.0;
   fx_at_min_first_half = fx[static_cast<std::size_t>(std::lround((hc + 0.1) * 1000))];
@@ -208,35 +260,6 @@ TEST_P(Dataset_, ForcesAreOneNearFootStanceOfWinter) {
   const double cop = f.Column("cop_x_m")[static_cast<std::size_t>(std::lround(mid_frame / j["fps"].get<double>() * 1000))];
   EXPECT_GT(cop, std::min(heel, met) - 0.02);
   EXPECT_LT(cop, std::max(heel, met) + 0.02);
-}
-
-TEST_P(Dataset_, CalibrationViewsRecoverTheCamera) {
-  const CameraModel cam = ReadCameraYaml(dir() / "camera_truth.yml");
-  const auto j = ReadJsonFile(dir() / "synth.json");
-  const double s = j["calibration"]["views"]["square_m"];
-  std::vector<cv::Point3f> board;
-  for (int r = 0; r < 6; ++r)
-    for (int c = 0; c < 9; ++c) board.emplace_back(float(c * s), float(r * s), 0.f);
-  std::vector<std::vector<cv::Point3f>> obj;
-  std::vector<std::vector<cv::Point2f>> img_pts;
-  for (int i = 1; i <= 15; ++i) {
-    const cv::Mat grey = cv::imread((dir() / "calib" / "views" / Cat("view_", i < 10 ? "0" : "", i, ".png")).string(),
-                                    cv::IMREAD_GRAYSCALE);
-    ASSERT_FALSE(grey.empty());
-    std::vector<cv::Point2f> corners;
-    ASSERT_TRUE(cv::findChessboardCornersSB(grey, cv::Size(9, 6), corners, cv::CALIB_CB_ACCURACY)) << "view " << i;
-    obj.push_back(board);
-    img_pts.push_back(corners);
-  }
-  cv::Mat k, d;
-  std::vector<cv::Mat> rv, tv;
-  const double rms = cv::calibrateCamera(obj, img_pts, cv::Size(cam.width, cam.height), k, d, rv, tv);
-  RecordProperty("calibration_rms_px", std::to_string(rms));
-  EXPECT_LT(rms, 0.2);
-  // Issue 3's bars: fx within 0.3 %, k1 within 0.005.
-  EXPECT_NEAR(k.at<double>(0, 0), cam.camera_matrix(0, 0), 0.003 * cam.camera_matrix(0, 0));
-  EXPECT_NEAR(k.at<double>(1, 1), cam.camera_matrix(1, 1), 0.003 * cam.camera_matrix(1, 1));
-  EXPECT_NEAR(d.at<double>(0), cam.distortion(0), 0.005);
 }
 
 TEST_P(Dataset_, PlaneImageShowsTheBoardWherePlaneYmlSays) {
@@ -267,19 +290,59 @@ TEST_P(Dataset_, PlaneImageShowsTheBoardWherePlaneYmlSays) {
   EXPECT_LT(worst, 0.2);
 }
 
-INSTANTIATE_TEST_SUITE_P(Fixtures, Dataset_, ::testing::Values("synth_default", "synth_rtl_50fps"));
+INSTANTIATE_TEST_SUITE_P(Fixture, Dataset_, ::testing::Values(SAGITTA_SYNTH_FIXTURE));
 
-TEST(DatasetRtl, WalksTowardMinusXInTheLab) {
-  const LandmarkTable m = ReadLandmarkCsv(Dataset("synth_rtl_50fps") / "truth_m.csv");
+TEST_P(Dataset_, WalksInItsDirection) {
+  const auto j = ReadJsonFile(dir() / "synth.json");
+  const LandmarkTable m = ReadLandmarkCsv(dir() / "truth_m.csv");
   const int tr = LandmarkIndex(Landmark::kTrochanter);
-  EXPECT_LT(m.x[tr].back() - m.x[tr].front(), -5.0);  // ~1.43 m/s for 4 s
-  const LandmarkTable d = ReadLandmarkCsv(Dataset("synth_default") / "truth_m.csv");
-  EXPECT_GT(d.x[tr].back() - d.x[tr].front(), 5.0);
+  const double mirror = j["walking_direction"] == "right_to_left" ? -1.0 : 1.0;
+  EXPECT_EQ(j["walking_direction"].get<std::string>(),
+            std::string(SAGITTA_SYNTH_FIXTURE) == "synth_rtl_50fps" ? "right_to_left" : "left_to_right");
+  // ~1.43 m/s for 4 s, toward +x (ltr) or -x (rtl) in the lab.
+  EXPECT_NEAR(mirror * (m.x[tr].back() - m.x[tr].front()) / (m.time_s.back() - m.time_s.front()), 1.43, 0.05);
+}
+
+#if defined(SAGITTA_SYNTH_DEFAULT_FIXTURE)
+// The views depend on the camera (the same for every clip of a size) and the noise seed only:
+// checked on the default clip (15 board detections are the slow part).
+TEST(DatasetDefault, CalibrationViewsRecoverTheCamera) {
+  const fs::path dir = Dataset("synth_default");
+  const CameraModel cam = ReadCameraYaml(dir / "camera_truth.yml");
+  const auto j = ReadJsonFile(dir / "synth.json");
+  const double s = j["calibration"]["views"]["square_m"];
+  std::vector<cv::Point3f> board;
+  for (int r = 0; r < 6; ++r)
+    for (int c = 0; c < 9; ++c) board.emplace_back(float(c * s), float(r * s), 0.f);
+  std::vector<std::vector<cv::Point3f>> obj;
+  std::vector<std::vector<cv::Point2f>> img_pts;
+  for (int i = 1; i <= 15; ++i) {
+    const cv::Mat grey = cv::imread((dir / "calib" / "views" / Cat("view_", i < 10 ? "0" : "", i, ".png")).string(),
+                                    cv::IMREAD_GRAYSCALE);
+    ASSERT_FALSE(grey.empty());
+    std::vector<cv::Point2f> corners;
+    ASSERT_TRUE(cv::findChessboardCornersSB(grey, cv::Size(9, 6), corners, cv::CALIB_CB_ACCURACY)) << "view " << i;
+    obj.push_back(board);
+    img_pts.push_back(corners);
+  }
+  cv::Mat k, d;
+  std::vector<cv::Mat> rv, tv;
+  const double rms = cv::calibrateCamera(obj, img_pts, cv::Size(cam.width, cam.height), k, d, rv, tv);
+  RecordProperty("calibration_rms_px", std::to_string(rms));
+  std::cout << "[ measured ] calibrateCamera rms " << rms << " px, fx " << k.at<double>(0, 0) << " (truth "
+            << cam.camera_matrix(0, 0) << "), k1 " << d.at<double>(0) << " (truth " << cam.distortion(0) << ")\n";
+  EXPECT_LT(rms, 0.2);
+  // Issue 3's bars: fx within 0.3 %, k1 within 0.005.
+  EXPECT_NEAR(k.at<double>(0, 0), cam.camera_matrix(0, 0), 0.003 * cam.camera_matrix(0, 0));
+  EXPECT_NEAR(k.at<double>(1, 1), cam.camera_matrix(1, 1), 0.003 * cam.camera_matrix(1, 1));
+  EXPECT_NEAR(d.at<double>(0), cam.distortion(0), 0.005);
 }
 
 TEST(DatasetDefault, ClipIsSmall) {
   EXPECT_LE(fs::file_size(Dataset("synth_default") / "clip.mp4"), 2u * 1024 * 1024);
 }
+
+#endif  // SAGITTA_SYNTH_DEFAULT_FIXTURE
 
 }  // namespace
 }  // namespace sagitta::synth
