@@ -14,6 +14,7 @@
 
 #include "calibration/calibrate.h"
 #include "core/csv.h"
+#include "core/error.h"
 
 namespace sagitta {
 namespace {
@@ -49,9 +50,9 @@ Truth ReadTruth() {
   return t;
 }
 
-// The intrinsics and plane calibration of the synth dataset, done once for all tests.
-const CalibrateReport& Calibrated() {
-  static const CalibrateReport report = [] {
+// The intrinsics and plane calibration of the synth dataset, done once per plane method.
+CalibrateReport Calibrate(PlaneMethod method) {
+  {
     const YAML::Node plane = YAML::LoadFile((kSynth / "calib" / "plane.yml").string());
     CalibrateOptions o;
     o.intrinsics_input = kSynth / "calib" / "views";
@@ -60,10 +61,19 @@ const CalibrateReport& Calibrated() {
     o.intrinsics.board = ParseBoardSpec("9x6", 0.04);
     o.plane.board = ParseBoardSpec(plane["board"].as<std::string>(), plane["square_m"].as<double>());
     o.plane.origin_m = {plane["origin_m"][0].as<double>(), plane["origin_m"][1].as<double>()};
+    o.plane.method = method;
+    o.out = o.out.parent_path() / Cat("calib_", ToString(method), ".yml");
     return RunCalibrate(o);
-  }();
-  return report;
+  }
 }
+
+const CalibrateReport& Calibrated(PlaneMethod method = PlaneMethod::kPose) {
+  static const CalibrateReport pose = Calibrate(PlaneMethod::kPose);
+  static const CalibrateReport homography = Calibrate(PlaneMethod::kHomography);
+  return method == PlaneMethod::kPose ? pose : homography;
+}
+
+class CalibrateSynthPlane : public ::testing::TestWithParam<PlaneMethod> {};
 
 TEST(CalibrateSynth, IntrinsicsMatchTruth) {
   const Truth t = ReadTruth();
@@ -81,9 +91,9 @@ TEST(CalibrateSynth, IntrinsicsMatchTruth) {
 
 // Lab points over a 3 m x 1.8 m field of the walking plane (z = 0), projected with the TRUE
 // camera, mapped back with the calibrated one; the distances between them must agree.
-TEST(CalibrateSynth, PlaneDistancesOverThreeMetresWithinTwoMillimetres) {
+TEST_P(CalibrateSynthPlane, DistancesOverThreeMetresWithinTwoMillimetres) {
   const Truth t = ReadTruth();
-  const CalibrateReport& r = Calibrated();
+  const CalibrateReport& r = Calibrated(GetParam());
   ASSERT_TRUE(r.model.has_plane);
   // Centre the field on the lab point seen at the image centre.
   CameraModel truth_model;
@@ -124,8 +134,8 @@ TEST(CalibrateSynth, PlaneDistancesOverThreeMetresWithinTwoMillimetres) {
 }
 
 // The same on the rendered markers: truth_px.csv (raw image) -> lab vs truth_m.csv.
-TEST(CalibrateSynth, MarkerTruthDistancesWithinTwoMillimetres) {
-  const CalibrateReport& r = Calibrated();
+TEST_P(CalibrateSynthPlane, MarkerTruthDistancesWithinTwoMillimetres) {
+  const CalibrateReport& r = Calibrated(GetParam());
   const TimeSeries px = ReadTimeSeriesCsv(kSynth / "truth_px.csv");
   const TimeSeries m = ReadTimeSeriesCsv(kSynth / "truth_m.csv");
   ASSERT_EQ(px.rows(), m.rows());
@@ -157,10 +167,13 @@ TEST(CalibrateSynth, MarkerTruthDistancesWithinTwoMillimetres) {
     }
   }
   const double rms_mm = 1000 * std::sqrt(sum / n);
-  std::cout << "marker truth: " << raw.size() << " points spanning " << span << " m, distance RMS " << rms_mm
+  std::cout << ToString(GetParam()) << ": marker truth: " << raw.size() << " points spanning " << span << " m, distance RMS " << rms_mm
             << " mm\n";
   EXPECT_LE(rms_mm, 2.0);
 }
+
+INSTANTIATE_TEST_SUITE_P(Methods, CalibrateSynthPlane, ::testing::Values(PlaneMethod::kPose, PlaneMethod::kHomography),
+                         [](const auto& info) { return std::string(ToString(info.param)); });
 
 }  // namespace
 }  // namespace sagitta

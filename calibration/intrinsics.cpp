@@ -79,16 +79,17 @@ void Detect(ViewRecord* v, const IntrinsicsOptions& options) {
   }
 }
 
-// Mean corner displacement between two detections of the same board, px. A symmetric board
-// can be reported in reverse order from one frame to the next; take the smaller of both orders.
-double MeanDisplacement(const std::vector<cv::Point2f>& a, const std::vector<cv::Point2f>& b) {
+// Largest corner displacement between two detections of the same board, px: a change of tilt
+// moves the board's edges even when its centre stays put. A symmetric board can be reported in
+// reverse order from one frame to the next; take the smaller of both orders.
+double MaxDisplacement(const std::vector<cv::Point2f>& a, const std::vector<cv::Point2f>& b) {
   double direct = 0, reversed = 0;
   const size_t n = a.size();
   for (size_t i = 0; i < n; ++i) {
-    direct += cv::norm(a[i] - b[i]);
-    reversed += cv::norm(a[i] - b[n - 1 - i]);
+    direct = std::max(direct, cv::norm(a[i] - b[i]));
+    reversed = std::max(reversed, cv::norm(a[i] - b[n - 1 - i]));
   }
-  return std::min(direct, reversed) / static_cast<double>(n);
+  return std::min(direct, reversed);
 }
 
 double Median(std::vector<double> v) {
@@ -186,7 +187,7 @@ std::vector<ViewRecord> CollectVideoViews(const fs::path& video, const Intrinsic
       const double diag = std::hypot(v.grey.cols, v.grey.rows);
       for (const ViewRecord& k : candidates) {
         if (k.status == ViewStatus::kUsed &&
-            MeanDisplacement(k.detection.corners, v.detection.corners) < options.min_view_change * diag) {
+            MaxDisplacement(k.detection.corners, v.detection.corners) < options.min_view_change * diag) {
           v.status = ViewStatus::kDuplicate;
           break;
         }

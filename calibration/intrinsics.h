@@ -42,8 +42,8 @@ struct IntrinsicsOptions {
   // Video input only.
   int max_views = 30;          // at most this many views are kept (evenly over the clip)
   int video_candidates = 120;  // frames examined, evenly spaced over the clip
-  double min_view_change = 0.05;  // a new view must move the board by this fraction of the
-                                  // image diagonal (mean corner displacement) from every kept one
+  double min_view_change = 0.05;  // a new view must move some board corner by this fraction of
+                                  // the image diagonal from where it is in every kept view
 
   void Check() const;
 };

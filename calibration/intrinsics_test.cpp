@@ -3,6 +3,9 @@
 #include <filesystem>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "core/error.h"
 
@@ -107,6 +110,79 @@ TEST(Intrinsics, TooFewUsableViewsIsRefused) {
   EXPECT_THROW(CalibrateIntrinsics(views, "x", o), ProcessingError);
   views.resize(1);
   EXPECT_THROW(CalibrateIntrinsics(views, "x", o), InputError);
+}
+
+fs::path TempDir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("sagitta_intrinsics_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+// A video of the 13 sample views, each held for 4 frames (as a slow hand-held sweep would):
+// sampling must keep one frame per distinct view and calibrate like the folder does.
+TEST(Intrinsics, VideoKeepsDistinctViewsAndMatchesFolder) {
+  const fs::path dir = TempDir("video");
+  const fs::path video = dir / "sweep.avi";
+  {
+    cv::VideoWriter w(video.string(), cv::CAP_FFMPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10, {640, 480});
+    ASSERT_TRUE(w.isOpened());
+    for (const char* f : {"left01", "left02", "left03", "left04", "left05", "left06", "left07", "left08", "left09",
+                          "left11", "left12", "left13", "left14"}) {
+      cv::Mat img = cv::imread((kSampleDir / (std::string(f) + ".jpg")).string(), cv::IMREAD_COLOR);
+      for (int k = 0; k < 4; ++k) w << img;
+    }
+  }
+  IntrinsicsOptions o = SampleOptions();
+  const std::vector<ViewRecord> views = CollectVideoViews(video, o);
+  int used = 0, duplicate = 0;
+  for (const ViewRecord& v : views) {
+    used += v.status == ViewStatus::kUsed;
+    duplicate += v.status == ViewStatus::kDuplicate;
+  }
+  EXPECT_EQ(views.size(), 52u) << "52 frames < 120 candidates: every frame examined";
+  // 13 distinct images, but left14 (frames 48-51) is within 29 px (3.6% of the diagonal) of
+  // left11 at every corner: a near-duplicate pose under the 5% rule.
+  EXPECT_EQ(used, 12);
+  EXPECT_EQ(duplicate, 40);
+  for (const int frame : {0, 4, 8, 44}) EXPECT_EQ(views[frame].status, ViewStatus::kUsed) << frame;
+  for (const int frame : {1, 2, 3, 5, 48, 49, 50, 51}) EXPECT_EQ(views[frame].status, ViewStatus::kDuplicate) << frame;
+  EXPECT_EQ(views[48].name, "frame_000048");
+  const IntrinsicsResult r = CalibrateIntrinsics(views, video.string(), o);
+  const IntrinsicsResult f = CalibrateIntrinsics(CollectFolderViews(kSampleDir, o), kSampleDir.string(), o);
+  // MJPEG re-compression moves corners by hundredths of a pixel: the results agree to well
+  // within one standard deviation of the estimate.
+  EXPECT_NEAR(r.model.camera_matrix(0, 0), f.model.camera_matrix(0, 0), f.std_dev[1]);
+  EXPECT_NEAR(r.model.camera_matrix(0, 2), f.model.camera_matrix(0, 2), f.std_dev[2]);
+  EXPECT_NEAR(r.model.camera_matrix(1, 2), f.model.camera_matrix(1, 2), f.std_dev[3]);
+
+  // At most --max-views views, spread over the clip.
+  o.max_views = 6;
+  int kept = 0;
+  for (const ViewRecord& v : CollectVideoViews(video, o)) kept += v.status == ViewStatus::kUsed;
+  EXPECT_EQ(kept, 6);
+}
+
+TEST(Intrinsics, BlurredViewsAreSkipped) {
+  const fs::path dir = TempDir("blur");
+  for (const char* f : {"left01", "left03", "left04", "left05", "left06", "left07", "left08"}) {
+    fs::copy_file(kSampleDir / (std::string(f) + ".jpg"), dir / (std::string(f) + ".jpg"));
+  }
+  cv::Mat img = cv::imread((kSampleDir / "left12.jpg").string(), cv::IMREAD_GRAYSCALE), blurred;
+  cv::GaussianBlur(img, blurred, {0, 0}, 2.5);  // edge 10-90% width ~ 2.56 sigma * ... > 5 px
+  cv::imwrite((dir / "left12_blurred.png").string(), blurred);
+  IntrinsicsOptions o = SampleOptions();
+  const std::vector<ViewRecord> views = CollectFolderViews(dir, o);
+  ASSERT_EQ(views.size(), 8u);
+  const ViewRecord& b = views.back();
+  ASSERT_EQ(b.name, "left12_blurred.png");
+  ASSERT_TRUE(b.detection.found) << "still detectable, but too blurred to trust";
+  EXPECT_GT(b.detection.edge_width_px, o.max_edge_width_px);
+  EXPECT_EQ(b.status, ViewStatus::kBlurred);
+  for (size_t i = 0; i + 1 < views.size(); ++i) EXPECT_EQ(views[i].status, ViewStatus::kUsed) << views[i].name;
+  const IntrinsicsResult r = CalibrateIntrinsics(views, dir.string(), o);
+  ASSERT_FALSE(r.messages.empty());
+  EXPECT_NE(r.messages[0].find("left12_blurred.png"), std::string::npos) << r.messages[0];
 }
 
 TEST(Intrinsics, BoardCoverageOfKnownQuads) {

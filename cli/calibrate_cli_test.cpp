@@ -3,6 +3,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include <gmock/gmock.h>
@@ -25,7 +26,25 @@ fs::path FreshDir(const std::string& name) {
   return d;
 }
 
-std::string Q(const fs::path& p) { return "'" + p.string() + "'"; }
+// A path, single-quoted for the shell.
+struct Q {
+  explicit Q(const fs::path& p) : path(p) {}
+  fs::path path;
+};
+
+void Put(std::ostringstream& os, const Q& q) { os << '\'' << q.path.string() << '\''; }
+template <typename T>
+void Put(std::ostringstream& os, const T& v) {
+  os << v;
+}
+
+// Joins the pieces of a command line (GCC 12 warns falsely on `"literal" + std::string` at -O3).
+template <typename... Args>
+std::string Cmd(const Args&... args) {
+  std::ostringstream os;
+  (Put(os, args), ...);
+  return os.str();
+}
 
 // A uniform grey 8-bit PGM: an image with no board in it.
 void WriteBlankPgm(const fs::path& p, int w = 640, int h = 480) {
@@ -61,9 +80,9 @@ void ExpectCleanFailure(const sagitta::testing::RunResult& r, int code, const st
 
 TEST(CalibrateCli, OpenCvSampleWithTheSampleSettingsMatchesItsResult) {
   const fs::path d = FreshDir("sample");
-  const auto r = RunSagitta("calibrate --intrinsics " + Q(kSample) +
-                            " --board 9x6 --square 0.025 --fix-aspect --subpix-window 11 --keep-outliers --out " +
-                            Q(d / "calib.yml"));
+  const auto r = RunSagitta(Cmd("calibrate --intrinsics ", Q(kSample),
+                            " --board 9x6 --square 0.025 --fix-aspect --subpix-window 11 --keep-outliers --out ",
+                            Q(d / "calib.yml")));
   ASSERT_EQ(r.code, 0) << r.output;
   const nlohmann::json s = ReadJson(d / "calib.json");
   EXPECT_NEAR(s["rms_px"].get<double>(), 0.3926, 0.02);  // OpenCV's left_intrinsics.yml
@@ -80,7 +99,7 @@ TEST(CalibrateCli, OpenCvSampleWithTheSampleSettingsMatchesItsResult) {
                           "world_frame:", "rms:"}) {
     EXPECT_THAT(yml, HasSubstr(key));
   }
-  EXPECT_THAT(yml, ::testing::Not(HasSubstr("homography")));  // no plane given
+  EXPECT_THAT(yml, ::testing::Not(HasSubstr("homography:")));  // no plane given
   EXPECT_TRUE(fs::exists(d / "calib_check" / "corners_left01.png"));
   EXPECT_TRUE(fs::exists(d / "calib_check" / "corners_left14.png"));
   EXPECT_TRUE(fs::exists(d / "calib_check" / "undistorted.png"));
@@ -88,8 +107,8 @@ TEST(CalibrateCli, OpenCvSampleWithTheSampleSettingsMatchesItsResult) {
 
 TEST(CalibrateCli, PlaneFromABoardImageWritesHomographyAndGrid) {
   const fs::path d = FreshDir("plane");
-  const auto r = RunSagitta("calibrate --intrinsics " + Q(kSample) + " --board 9x6 --square 0.025 --plane " +
-                            Q(kSample / "left12.jpg") + " --origin 0.5,1.2 --out " + Q(d / "cam.yml"));
+  const auto r = RunSagitta(Cmd("calibrate --intrinsics ", Q(kSample), " --board 9x6 --square 0.025 --plane ",
+                            Q(kSample / "left12.jpg"), " --origin 0.5,1.2 --out ", Q(d / "cam.yml")));
   ASSERT_EQ(r.code, 0) << r.output;
   const nlohmann::json s = ReadJson(d / "cam.json");
   ASSERT_TRUE(s["plane"].is_object());
@@ -101,8 +120,8 @@ TEST(CalibrateCli, PlaneFromABoardImageWritesHomographyAndGrid) {
   EXPECT_TRUE(fs::exists(d / "cam_check" / "plane_grid.png"));
   // Same input, same files.
   const fs::path d2 = FreshDir("plane2");
-  ASSERT_EQ(RunSagitta("calibrate --intrinsics " + Q(kSample) + " --board 9x6 --square 0.025 --plane " +
-                       Q(kSample / "left12.jpg") + " --origin 0.5,1.2 --out " + Q(d2 / "cam.yml"))
+  ASSERT_EQ(RunSagitta(Cmd("calibrate --intrinsics ", Q(kSample), " --board 9x6 --square 0.025 --plane ",
+                       Q(kSample / "left12.jpg"), " --origin 0.5,1.2 --out ", Q(d2 / "cam.yml")))
                 .code,
             0);
   EXPECT_EQ(ReadText(d / "cam.yml"), ReadText(d2 / "cam.yml"));
@@ -112,8 +131,8 @@ TEST(CalibrateCli, PlaneFromABoardImageWritesHomographyAndGrid) {
 TEST(CalibrateCli, NoBoardInAnyView) {
   const fs::path d = FreshDir("noboard");
   fs::create_directories(d / "views");
-  for (int i = 0; i < 6; ++i) WriteBlankPgm(d / "views" / ("v" + std::to_string(i) + ".pgm"));
-  ExpectCleanFailure(RunSagitta("calibrate --intrinsics " + Q(d / "views") + " --square 0.025 --out " + Q(d / "c.yml")),
+  for (int i = 0; i < 6; ++i) WriteBlankPgm(d / "views" / Cmd("v", i, ".pgm"));
+  ExpectCleanFailure(RunSagitta(Cmd("calibrate --intrinsics ", Q(d / "views"), " --square 0.025 --out ", Q(d / "c.yml"))),
                      3, "no 9x6 board found in any of the 6 views", d / "c.yml");
 }
 
@@ -121,7 +140,7 @@ TEST(CalibrateCli, SingleView) {
   const fs::path d = FreshDir("single");
   fs::create_directories(d / "views");
   fs::copy_file(kSample / "left01.jpg", d / "views" / "left01.jpg");
-  ExpectCleanFailure(RunSagitta("calibrate --intrinsics " + Q(d / "views") + " --square 0.025 --out " + Q(d / "c.yml")),
+  ExpectCleanFailure(RunSagitta(Cmd("calibrate --intrinsics ", Q(d / "views"), " --square 0.025 --out ", Q(d / "c.yml"))),
                      3, "only 1 view", d / "c.yml");
 }
 
@@ -132,38 +151,38 @@ TEST(CalibrateCli, CorruptImage) {
     fs::copy_file(kSample / f, d / "views" / f);
   }
   std::ofstream(d / "views" / "left07.png") << "\x89PNG\r\n this is not really a PNG";
-  ExpectCleanFailure(RunSagitta("calibrate --intrinsics " + Q(d / "views") + " --square 0.025 --out " + Q(d / "c.yml")),
+  ExpectCleanFailure(RunSagitta(Cmd("calibrate --intrinsics ", Q(d / "views"), " --square 0.025 --out ", Q(d / "c.yml"))),
                      3, "left07.png: cannot decode image", d / "c.yml");
 }
 
 TEST(CalibrateCli, WrongBoardSize) {
   const fs::path d = FreshDir("wrongsize");
   // A sub-grid of the real board: the classic detector finds it, the size check must not.
-  ExpectCleanFailure(RunSagitta("calibrate --intrinsics " + Q(kSample) + " --board 8x6 --square 0.025 --out " +
-                                Q(d / "c.yml")),
+  ExpectCleanFailure(RunSagitta(Cmd("calibrate --intrinsics ", Q(kSample), " --board 8x6 --square 0.025 --out ",
+                                Q(d / "c.yml"))),
                      3, "not --board 8x6", d / "c.yml");
   // A larger grid than the board: never found.
-  ExpectCleanFailure(RunSagitta("calibrate --intrinsics " + Q(kSample) + " --board 10x7 --square 0.025 --out " +
-                                Q(d / "c.yml")),
+  ExpectCleanFailure(RunSagitta(Cmd("calibrate --intrinsics ", Q(kSample), " --board 10x7 --square 0.025 --out ",
+                                Q(d / "c.yml"))),
                      3, "no 10x7 board found", d / "c.yml");
-  ExpectCleanFailure(RunSagitta("calibrate --intrinsics " + Q(kSample) + " --board 9by6 --square 0.025 --out " +
-                                Q(d / "c.yml")),
+  ExpectCleanFailure(RunSagitta(Cmd("calibrate --intrinsics ", Q(kSample), " --board 9by6 --square 0.025 --out ",
+                                Q(d / "c.yml"))),
                      3, "option --board = 9by6", d / "c.yml");
 }
 
 TEST(CalibrateCli, VideoWithNoBoard) {
   const fs::path d = FreshDir("video");
-  const std::string make = "ffmpeg -loglevel error -y -f lavfi -i testsrc=size=320x240:rate=10:duration=3 "
-                           "-pix_fmt yuv420p " + Q(d / "noboard.mp4");
+  const std::string make = Cmd("ffmpeg -loglevel error -y -f lavfi -i testsrc=size=320x240:rate=10:duration=3 "
+                               "-pix_fmt yuv420p ", Q(d / "noboard.mp4"));
   if (std::system("command -v ffmpeg > /dev/null 2>&1") != 0) GTEST_SKIP() << "ffmpeg CLI not installed";
   ASSERT_EQ(std::system(make.c_str()), 0);
-  ExpectCleanFailure(RunSagitta("calibrate --intrinsics " + Q(d / "noboard.mp4") + " --square 0.025 --out " +
-                                Q(d / "c.yml")),
+  ExpectCleanFailure(RunSagitta(Cmd("calibrate --intrinsics ", Q(d / "noboard.mp4"), " --square 0.025 --out ",
+                                Q(d / "c.yml"))),
                      3, "board found in any of the", d / "c.yml");
   // A file that is not a video at all.
   std::ofstream(d / "notes.txt") << "hello\n";
-  ExpectCleanFailure(RunSagitta("calibrate --intrinsics " + Q(d / "notes.txt") + " --square 0.025 --out " +
-                                Q(d / "c.yml")),
+  ExpectCleanFailure(RunSagitta(Cmd("calibrate --intrinsics ", Q(d / "notes.txt"), " --square 0.025 --out ",
+                                Q(d / "c.yml"))),
                      3, "notes.txt", d / "c.yml");
 }
 
@@ -172,29 +191,29 @@ TEST(CalibrateCli, TooFewUsableViewsAndPoorCoverageAreProcessingErrors) {
   fs::create_directories(d / "views");
   fs::copy_file(kSample / "left01.jpg", d / "views" / "left01.jpg");
   fs::copy_file(kSample / "left03.jpg", d / "views" / "left03.jpg");
-  for (int i = 0; i < 4; ++i) WriteBlankPgm(d / "views" / ("blank" + std::to_string(i) + ".pgm"));
-  ExpectCleanFailure(RunSagitta("calibrate --intrinsics " + Q(d / "views") + " --square 0.025 --out " + Q(d / "c.yml")),
+  for (int i = 0; i < 4; ++i) WriteBlankPgm(d / "views" / Cmd("blank", i, ".pgm"));
+  ExpectCleanFailure(RunSagitta(Cmd("calibrate --intrinsics ", Q(d / "views"), " --square 0.025 --out ", Q(d / "c.yml"))),
                      4, "only 2 usable views", d / "c.yml");
-  ExpectCleanFailure(RunSagitta("calibrate --intrinsics " + Q(kSample) + " --square 0.025 --min-coverage 0.95 --out " +
-                                Q(d / "c.yml")),
+  ExpectCleanFailure(RunSagitta(Cmd("calibrate --intrinsics ", Q(kSample), " --square 0.025 --min-coverage 0.95 --out ",
+                                Q(d / "c.yml"))),
                      4, "% of the image", d / "c.yml");
 }
 
 TEST(CalibrateCli, PlaneErrors) {
   const fs::path d = FreshDir("planeerr");
   WriteBlankPgm(d / "blank.pgm");
-  ExpectCleanFailure(RunSagitta("calibrate --intrinsics " + Q(kSample) + " --square 0.025 --plane " +
-                                Q(d / "blank.pgm") + " --origin 0,1 --out " + Q(d / "c.yml")),
+  ExpectCleanFailure(RunSagitta(Cmd("calibrate --intrinsics ", Q(kSample), " --square 0.025 --plane ",
+                                Q(d / "blank.pgm"), " --origin 0,1 --out ", Q(d / "c.yml"))),
                      3, "no 9x6 board found in the plane image", d / "c.yml");
-  ExpectCleanFailure(RunSagitta("calibrate --intrinsics " + Q(kSample) + " --square 0.025 --plane " +
-                                Q(kSample / "left12.jpg") + " --out " + Q(d / "c.yml")),
+  ExpectCleanFailure(RunSagitta(Cmd("calibrate --intrinsics ", Q(kSample), " --square 0.025 --plane ",
+                                Q(kSample / "left12.jpg"), " --out ", Q(d / "c.yml"))),
                      3, "--origin is required", d / "c.yml");
-  ExpectCleanFailure(RunSagitta("calibrate --intrinsics " + Q(kSample) + " --square 0.025 --plane " +
-                                Q(kSample / "left12.jpg") + " --origin 0;1 --out " + Q(d / "c.yml")),
+  ExpectCleanFailure(RunSagitta(Cmd("calibrate --intrinsics ", Q(kSample), " --square 0.025 --plane ",
+                                Q(kSample / "left12.jpg"), " --origin '0;1' --out ", Q(d / "c.yml"))),
                      3, "option --origin = 0;1", d / "c.yml");
   std::ofstream(d / "pts.yml") << "point_a_px: [100, 200]\ndistance_m: 1.0\n";
-  ExpectCleanFailure(RunSagitta("calibrate --intrinsics " + Q(kSample) + " --square 0.025 --plane-points " +
-                                Q(d / "pts.yml") + " --out " + Q(d / "c.yml")),
+  ExpectCleanFailure(RunSagitta(Cmd("calibrate --intrinsics ", Q(kSample), " --square 0.025 --plane-points ",
+                                Q(d / "pts.yml"), " --out ", Q(d / "c.yml"))),
                      3, "'point_b_px'", d / "c.yml");
 }
 
@@ -202,8 +221,8 @@ TEST(CalibrateCli, PlanePointsFallback) {
   const fs::path d = FreshDir("points");
   std::ofstream(d / "pts.yml") << "point_a_px: [100, 200]\npoint_b_px: [500, 210]\ndistance_m: 2.0\n"
                                   "ground_px: [[50, 400], [600, 410]]\npoint_a_x_m: 0.5\n";
-  const auto r = RunSagitta("calibrate --intrinsics " + Q(kSample) + " --square 0.025 --plane-points " +
-                            Q(d / "pts.yml") + " --out " + Q(d / "c.yml"));
+  const auto r = RunSagitta(Cmd("calibrate --intrinsics ", Q(kSample), " --square 0.025 --plane-points ",
+                            Q(d / "pts.yml"), " --out ", Q(d / "c.yml")));
   ASSERT_EQ(r.code, 0) << r.output;
   const nlohmann::json s = ReadJson(d / "c.json");
   EXPECT_EQ(s["plane"]["method"], "two_points");
