@@ -20,6 +20,8 @@ sagitta_add_test(kinematics butterworth SOURCES butterworth_test.cpp DEPS sagitt
 sagitta_add_test(kinematics spline SOURCES spline_test.cpp DEPS sagitta_kinematics)
 sagitta_add_test(kinematics winter SOURCES winter_test.cpp DEPS sagitta_kinematics)
 sagitta_add_test(kinematics pipeline SOURCES kinematics_test.cpp DEPS sagitta_kinematics)
+sagitta_add_test(kinematics synth_truth SOURCES synth_truth_test.cpp DEPS sagitta_kinematics
+  FIXTURES synth_default)
 foreach(name biomodel consistent_fit newton_raphson_projection)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${name}_test.cpp)
     sagitta_add_test(kinematics ${name} SOURCES ${name}_test.cpp DEPS sagitta_kinematics)

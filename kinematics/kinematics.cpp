@@ -379,20 +379,19 @@ KinematicsResult ComputeKinematics(const LandmarkTable& input_m_lab, const Subje
     }
   }
 
-  // Kinematically consistent fit.
+  // Kinematically consistent fit: applied, or run only to report lengths and residuals.
   r.consistent_fit_note = "not requested";
-  if (options.consistent_fit) {
+  if (options.consistent_fit || options.report_consistent_fit) {
 #if SAGITTA_HAVE_CONSISTENT_FIT
     bool all = true;
     for (Landmark l : kAllLandmarks) all = all && r.landmarks_m.Present(l);
     if (!all) {
-      r.consistent_fit_note = "not applied: the fit needs all six near-side landmarks";
+      r.consistent_fit_note = "not run: the fit needs all six near-side landmarks";
     } else {
       ConsistentFitOptions fo;
       const Model model(false, MedianGeometry(r.landmarks_m, nullptr));
       const ConsistentFitResult fit = FitConsistent(model, r.landmarks_m, fo);
-      r.landmarks_m = fit.landmarks;
-      r.consistent_fitted = true;
+      r.fit_ran = true;
       r.fit_residual_rms_m = fit.residual_rms_m_all;
       const Geometry& g = fit.model.geometry();
       r.fitted_lengths_m = {{"hat_m", g.hat_m},
@@ -402,10 +401,15 @@ KinematicsResult ComputeKinematics(const LandmarkTable& input_m_lab, const Subje
                             {"metatarsal_m", g.near.metatarsal_m},
                             {"foot_angle_rad", g.near.foot_angle_rad},
                             {"foot_m", g.near.FootLength()}};
-      r.consistent_fit_note = Cat("applied: ", fit.summary.iterations, " iterations, ", fit.summary.termination);
+      if (options.consistent_fit) {
+        r.landmarks_m = fit.landmarks;
+        r.consistent_fitted = true;
+      }
+      r.consistent_fit_note = Cat(options.consistent_fit ? "applied" : "reported only (not applied)", ": ",
+                                  fit.summary.iterations, " iterations, ", fit.summary.converged ? "converged" : "not converged");
     }
 #else
-    r.consistent_fit_note = "not applied: this build has no consistent-fit module";
+    r.consistent_fit_note = "not run: this build has no consistent-fit module";
 #endif
   }
 

@@ -55,9 +55,15 @@ struct KinematicsOptions {
   // Walking direction: "auto" (from the trochanter's mean x velocity), "left_to_right",
   // "right_to_left".
   std::string walking_direction = "auto";
-  // Kinematically consistent fit after filtering (needs all six near-side landmarks and the
-  // consistent-fit module); when false or not possible the filtered markers are used (reported).
-  bool consistent_fit = true;
+  // Kinematically consistent fit (kinematics/consistent_fit.h) of the filtered markers; needs all
+  // six near-side landmarks. consistent_fit = true APPLIES it: landmarks_m and everything
+  // downstream come from the rigid model (constant lengths). Default false: the segment lengths of
+  // real (and synth) markers vary with skin motion (Winter's leg 0.39-0.43 m), and the rigid fit
+  // then moves the angles by 1-1.7 deg RMS away from the marker-defined truth (synth_truth_test),
+  // while the filtered markers are within 0.6 deg. report_consistent_fit runs the fit anyway and
+  // reports its lengths and residual RMS in kinematics.json without applying it.
+  bool consistent_fit = false;
+  bool report_consistent_fit = true;
   // Gait events from kinematics: vertical force threshold for events from forces, N.
   double force_threshold_n = 20.0;
   // Cycle normalisation: points per cycle (0..100 %).
@@ -124,10 +130,13 @@ struct KinematicsResult {
   std::string walking_direction;        // "left_to_right" | "right_to_left"
   // Walking frame, metres, filtered (and consistent when consistent_fitted); NaN where missing.
   LandmarkTable landmarks_m;
-  bool consistent_fitted = false;
+  bool consistent_fitted = false;       // the fit was applied to landmarks_m
+  bool fit_ran = false;                 // the fit ran (applied or reported only)
   std::string consistent_fit_note;      // why not, or the fit summary
-  double fit_residual_rms_m = 0.0;      // consistent fit: RMS marker residual (0 if not fitted)
-  std::map<std::string, double> fitted_lengths_m;  // consistent fit's segment constants
+  double fit_residual_rms_m = 0.0;      // consistent fit: RMS marker residual, m (0 if not run)
+  // Consistent fit's segment constants (hat_m, thigh_m, leg_m, heel_m, metatarsal_m, foot_m, m;
+  // foot_angle_rad), when it ran.
+  std::map<std::string, double> fitted_lengths_m;
   std::vector<CoordinateFilterInfo> filters;       // one per landmark coordinate present
   std::map<std::string, SegmentModel> model;       // segments computed
   std::map<std::string, SegmentKinematics> segments;  // same keys as model

@@ -149,6 +149,7 @@ void WriteKinematicsDir(const std::filesystem::path& dir, const KinematicsResult
   j["sample_rate_hz"] = r.sample_rate_hz;
   j["walking_direction"] = r.walking_direction;
   j["consistent_fit"] = {{"applied", r.consistent_fitted},
+                         {"ran", r.fit_ran},
                          {"note", r.consistent_fit_note},
                          {"residual_rms_m", r.fit_residual_rms_m},
                          {"fitted_lengths_m", r.fitted_lengths_m}};
@@ -212,6 +213,7 @@ KinematicsResult ReadKinematicsDir(const std::filesystem::path& dir) {
     r.sample_rate_hz = need(j, "sample_rate_hz", "").get<double>();
     const nlohmann::json& cf = need(j, "consistent_fit", "");
     r.consistent_fitted = need(cf, "applied", "consistent_fit.").get<bool>();
+    r.fit_ran = need(cf, "ran", "consistent_fit.").get<bool>();
     r.consistent_fit_note = need(cf, "note", "consistent_fit.").get<std::string>();
     r.fit_residual_rms_m = need(cf, "residual_rms_m", "consistent_fit.").get<double>();
     r.fitted_lengths_m = need(cf, "fitted_lengths_m", "consistent_fit.").get<std::map<std::string, double>>();
