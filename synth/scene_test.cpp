@@ -1,6 +1,7 @@
 // Rendering: marker discs where the truth says, occlusion as the truth says, checkerboards
 // whose corners are where the camera projects them.
 #include <cmath>
+#include <iostream>
 
 #include <gtest/gtest.h>
 #include <opencv2/calib3d.hpp>
@@ -64,6 +65,8 @@ TEST_F(SceneFrames, VisibleMarkerCentroidsMatchTruthAndHiddenOnesAreCovered) {
   EXPECT_GT(measured, 200);
   EXPECT_GE(hidden_checked, 3);  // the arm hides the trochanter in several frames
   RecordProperty("worst_centroid_error_px", std::to_string(worst));
+  std::cout << "[ measured ] noise-free rendered centroid error max " << worst << " px over " << measured
+            << " marker-frames, " << hidden_checked << " arm-hidden checked\n";
 }
 
 TEST_F(SceneFrames, NoOcclusionOptionHidesNothingInView) {
