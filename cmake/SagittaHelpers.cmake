@@ -12,8 +12,8 @@ endfunction()
 # sagitta_add_test(<module> <name> SOURCES ... DEPS ... [FIXTURES fixture...])
 #   A GoogleTest executable <module>_<name>; its tests are registered with CTest as
 #   <module>/<Suite>.<Test>. SAGITTA_TESTDATA_DIR (checked-in data), SAGITTA_BINARY_DIR and
-#   SAGITTA_EXE (the sagitta executable) are compiled in. FIXTURES names CTest fixtures the tests
-#   require, e.g. synth_default (the sample clip rendered at test time, see testdata/CMakeLists.txt).
+#   SAGITTA_EXE (the sagitta executable) are compiled in. FIXTURES names the CTest fixture the tests
+#   require (one per executable), e.g. synth_default (the sample clip rendered at test time, see testdata/CMakeLists.txt).
 function(sagitta_add_test module name)
   if(NOT SAGITTA_BUILD_TESTS)
     return()
@@ -27,6 +27,12 @@ function(sagitta_add_test module name)
     SAGITTA_BINARY_DIR="${PROJECT_BINARY_DIR}"
     SAGITTA_EXE="${PROJECT_BINARY_DIR}/bin/sagitta")
   set(props "")
+  list(LENGTH ARG_FIXTURES n_fixtures)
+  if(n_fixtures GREATER 1)
+    # gtest_discover_tests passes PROPERTIES through as a flat list, so a second fixture name
+    # would be read as a property name: refuse instead of silently not running that fixture.
+    message(FATAL_ERROR "sagitta_add_test(${module} ${name}): one fixture per test executable")
+  endif()
   if(ARG_FIXTURES)
     set(props PROPERTIES FIXTURES_REQUIRED "${ARG_FIXTURES}")
   endif()
