@@ -294,11 +294,23 @@ DynamicsResult ComputeDynamics(const KinematicsResult& kin, const ForceRecord& f
     }
   }
 
-  std::vector<double> hs;
+  // Near heel strikes; the kinematics may report the same strike from kinematics and from the
+  // forces: strikes closer than 0.3 s (no stride is that short) are one, the forces' time kept.
+  std::vector<const GaitEvent*> ev;
   for (const GaitEvent& e : kin.events) {
-    if (e.type == "heel_strike" && e.side == "near") hs.push_back(e.time_s);
+    if (e.type == "heel_strike" && e.side == "near") ev.push_back(&e);
   }
-  std::sort(hs.begin(), hs.end());
+  std::sort(ev.begin(), ev.end(), [](const GaitEvent* a, const GaitEvent* b) { return a->time_s < b->time_s; });
+  std::vector<double> hs;
+  const GaitEvent* prev = nullptr;
+  for (const GaitEvent* e : ev) {
+    if (prev != nullptr && e->time_s - prev->time_s < 0.3) {
+      if (e->source == "forces" && prev->source != "forces") hs.back() = e->time_s, prev = e;
+      continue;
+    }
+    hs.push_back(e->time_s);
+    prev = e;
+  }
   for (std::size_t k = 0; k + 1 < hs.size(); ++k) r.cycles.emplace_back(hs[k], hs[k + 1]);
   return r;
 }
