@@ -1,13 +1,94 @@
+// `sagitta kinematics LANDMARKS.csv [--calib calib.yml] --subject subject.yml --out DIR`:
+// options -> KinematicsOptions -> ComputeKinematics -> WriteKinematicsDir (kinematics/kinematics.h,
+// docs/kinematics.md).
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "calibration/camera_model.h"
 #include "cli/commands.h"
+#include "core/csv.h"
 #include "core/error.h"
+#include "core/subject.h"
+#include "kinematics/kinematics.h"
+#include "kinematics/pixel_input.h"
 
 namespace sagitta::cli {
+namespace {
 
-// Placeholder until the kinematics stage lands: the subcommand exists (so --help works) and fails
-// clearly instead of pretending to work.
+struct KinematicsArgs {
+  std::string landmarks, calib, subject, out, map, forces;
+  std::string walking_direction = "auto", anthropometry = "winter2009";
+  double cutoff_hz = 0.0, min_cutoff_hz = 2.0, max_cutoff_hz = 8.0;
+  bool fit = false;
+};
+
+void Run(const KinematicsArgs& a) {
+  KinematicsOptions o;
+  o.cutoff_hz = a.cutoff_hz;
+  o.min_cutoff_hz = a.min_cutoff_hz;
+  o.max_cutoff_hz = a.max_cutoff_hz;
+  o.walking_direction = a.walking_direction;
+  o.anthropometry = ParseAnthropometricTable(a.anthropometry);
+  o.consistent_fit = a.fit;
+  o.Check();
+
+  const ColumnMap map = a.map.empty() ? ColumnMap{} : ColumnMap::Parse(a.map);
+  LandmarkTable lm = ReadLandmarksMapped(a.landmarks, map);
+  if (lm.unit == "px") {
+    if (a.calib.empty()) {
+      throw InputError(Cat(a.landmarks, ": landmarks are in px: --calib calib.yml needed to map them to metres"));
+    }
+    lm = LandmarksPixelToLab(lm, ReadCalibrationFile(a.calib), a.calib);
+  } else if (!a.calib.empty()) {
+    throw InputError(Cat(a.landmarks, ": landmarks are already in ", lm.unit, " but --calib was given"));
+  }
+  const Subject subject = ReadSubjectYaml(a.subject);
+  std::unique_ptr<TimeSeries> forces;
+  if (!a.forces.empty()) {
+    CsvReadOptions fo;
+    fo.required_columns = {"fy_N"};
+    forces = std::make_unique<TimeSeries>(ReadTimeSeriesCsv(a.forces, fo));
+  }
+  const KinematicsResult r = ComputeKinematics(lm, subject, o, forces.get());
+  WriteKinematicsDir(a.out, r);
+
+  std::cout << "kinematics: " << r.time_s.size() << " frames at " << r.sample_rate_hz << " Hz, walking "
+            << r.walking_direction << ", " << r.model.size() << " segments";
+  if (!r.missing.empty()) {
+    std::cout << " (missing:";
+    for (const auto& m : r.missing) std::cout << " " << m.name;
+    std::cout << ")";
+  }
+  std::cout << "; consistent fit " << r.consistent_fit_note << "\n";
+  std::cout << "wrote " << a.out << "/{landmarks_m,segments,angles,cycles,residuals}.csv and kinematics.json\n";
+}
+
+}  // namespace
+
 void AddKinematicsCommand(CLI::App& root) {
-  CLI::App* cmd = root.add_subcommand("kinematics", "kinematics stage (not yet implemented in this build)");
-  cmd->callback([] { throw ProcessingError("'sagitta kinematics' is not implemented in this build"); });
+  auto args = std::make_shared<KinematicsArgs>();
+  CLI::App* cmd = root.add_subcommand(
+      "kinematics", "filter landmarks, fit the biomodel, compute segment and joint kinematics (docs/kinematics.md)");
+  cmd->add_option("landmarks", args->landmarks, "landmark CSV (px with --calib, or m / cm / mm)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--calib", args->calib, "calibration file (calib.yml) for px landmarks")->check(CLI::ExistingFile);
+  cmd->add_option("--subject", args->subject, "subject file (subject.yml)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--out", args->out, "output directory")->required();
+  cmd->add_option("--map", args->map,
+                  "rename markers, e.g. ribcage=shoulder,hip=trochanter,knee=condyle,ankle=malleolus,"
+                  "met5=metatarsal (Winter's Table A.1)");
+  cmd->add_option("--forces", args->forces, "forces.csv (lab frame) for gait events")->check(CLI::ExistingFile);
+  cmd->add_option("--cutoff", args->cutoff_hz, "Butterworth cut-off for every coordinate, Hz (0 = residual analysis)");
+  cmd->add_option("--min-cutoff", args->min_cutoff_hz, "lower clamp of residual-analysis cut-offs, Hz");
+  cmd->add_option("--max-cutoff", args->max_cutoff_hz, "upper clamp of residual-analysis cut-offs, Hz");
+  cmd->add_option("--walking-direction", args->walking_direction, "auto | left_to_right | right_to_left");
+  cmd->add_option("--anthropometry", args->anthropometry, "winter2009 | winter_appendix_a");
+  cmd->add_flag("--fit", args->fit,
+                "apply the kinematically consistent fit to the outputs (default: run it and report its "
+                "lengths and residual RMS in kinematics.json only)");
+  cmd->callback([args] { Run(*args); });
 }
 
 }  // namespace sagitta::cli

@@ -1,0 +1,120 @@
+// `sagitta kinematics` end to end: Winter's Table A.1 with a column map, the files and their
+// columns, and bad input (exit 3 with one line naming the problem).
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "cli/test_util.h"
+#include "core/csv.h"
+
+namespace sagitta {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::RunSagitta;
+
+const std::string kA1 = std::string(SAGITTA_TESTDATA_DIR) + "/winter/winter_A1_raw_coordinates_cm.flat.csv";
+const std::string kMap = "ribcage=shoulder,hip=trochanter,knee=condyle,ankle=malleolus,met5=metatarsal";
+
+fs::path Scratch(const std::string& name) {
+  const fs::path d = fs::path(SAGITTA_BINARY_DIR) / "kinematics_cli_test" / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+fs::path WriteSubject(const fs::path& dir) {
+  const fs::path p = dir / "subject.yml";
+  std::ofstream(p) << "mass_kg: 56.7\n"
+                      "segments:\n"
+                      "  hat: {proximal: shoulder, distal: trochanter, com_from_proximal_m: -0.0355}\n";
+  return p;
+}
+
+int Lines(const std::string& s) {
+  int n = 0;
+  for (char c : s) n += c == '\n';
+  return n;
+}
+
+TEST(KinematicsCli, WinterTableA1WithColumnMap) {
+  const fs::path d = Scratch("winter");
+  const fs::path out = d / "out";
+  const auto r = RunSagitta("kinematics " + kA1 + " --map " + kMap + " --subject " + WriteSubject(d).string() +
+                            " --anthropometry winter_appendix_a --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* f : {"landmarks_m.csv", "segments.csv", "angles.csv", "cycles.csv", "residuals.csv", "kinematics.json"}) {
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  }
+  CsvReadOptions o;
+  o.require_frame = true;
+  const TimeSeries a = ReadTimeSeriesCsv(out / "angles.csv", o);
+  ASSERT_EQ(a.rows(), 106u);
+  const std::vector<std::string> cols = a.ColumnNames();
+  ASSERT_GE(cols.size(), 7u);
+  EXPECT_EQ(cols[0], "hip_flexion_deg");
+  EXPECT_EQ(cols[1], "knee_flexion_deg");
+  EXPECT_EQ(cols[2], "ankle_dorsiflexion_deg");
+  EXPECT_TRUE(a.Has("thigh_angle_deg"));
+  EXPECT_DOUBLE_EQ(a.time_s()[1], 0.014);  // the input's own times
+  const TimeSeries s = ReadTimeSeriesCsv(out / "segments.csv", o);
+  for (const char* c : {"foot_com_ax_mps2", "hat_alpha_radps2", "leg_omega_radps", "thigh_com_y_m"}) {
+    EXPECT_TRUE(s.Has(c)) << c;
+  }
+  std::ifstream js(out / "kinematics.json");
+  const nlohmann::json j = nlohmann::json::parse(js);
+  EXPECT_EQ(j["walking_direction"], "left_to_right");
+  EXPECT_EQ(j["model"]["hat"]["com_from_proximal_m"].get<double>(), -0.0355);
+  EXPECT_NEAR(j["model"]["thigh"]["mass_kg"].get<double>(), 5.67, 1e-9);
+  EXPECT_TRUE(j["filters"].contains("heel_y_m"));
+  EXPECT_TRUE(j["missing_segments"].empty());
+}
+
+TEST(KinematicsCli, MissingLandmarkIsReported) {
+  const fs::path d = Scratch("missing");
+  // Without the rib-cage -> shoulder entry the ½HAT has no shoulder: reported, not invented.
+  const auto r = RunSagitta("kinematics " + kA1 + " --map hip=trochanter,knee=condyle,ankle=malleolus,met5=metatarsal" +
+                            " --subject " + WriteSubject(d).string() + " --out " + (d / "out").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("missing: hat"), std::string::npos) << r.output;
+  std::ifstream js(d / "out" / "kinematics.json");
+  const nlohmann::json j = nlohmann::json::parse(js);
+  ASSERT_EQ(j["missing_segments"].size(), 1u);
+  EXPECT_EQ(j["missing_segments"][0]["segment"], "hat");
+}
+
+TEST(KinematicsCli, BadInputExitsThreeWithOneLine) {
+  const fs::path d = Scratch("bad");
+  const std::string subj = WriteSubject(d).string();
+  struct Case {
+    std::string args, expect;
+  };
+  // px landmarks without --calib.
+  const fs::path px = d / "px.csv";
+  std::ofstream(px) << "frame,time_s,heel_x_px,heel_y_px\n0,0,1,2\n1,0.04,2,3\n2,0.08,3,4\n3,0.12,4,5\n";
+  const std::vector<Case> cases = {
+      {"kinematics " + px.string() + " --subject " + subj + " --out " + (d / "o1").string(), "--calib"},
+      {"kinematics " + kA1 + " --map ribcage=elbow --subject " + subj + " --out " + (d / "o2").string(), "elbow"},
+      {"kinematics " + kA1 + " --map " + kMap + " --cutoff 40 --subject " + subj + " --out " + (d / "o3").string(),
+       "Nyquist"},
+      {"kinematics " + kA1 + " --map " + kMap + " --anthropometry dempster --subject " + subj + " --out " +
+           (d / "o4").string(),
+       "anthropometry"},
+      {"kinematics " + kA1 + " --subject " + subj + " --out " + (d / "o5").string(), "no landmark columns"},
+  };
+  for (const Case& c : cases) {
+    const auto r = RunSagitta(c.args);
+    EXPECT_EQ(r.code, 3) << c.args << "\n" << r.output;
+    EXPECT_EQ(Lines(r.output), 1) << r.output;
+    EXPECT_NE(r.output.find(c.expect), std::string::npos) << r.output;
+  }
+  EXPECT_FALSE(fs::exists(d / "o3" / "kinematics.json"));  // no half-written output
+  // Missing required option: usage error.
+  EXPECT_EQ(RunSagitta("kinematics " + kA1 + " --out " + (d / "o6").string()).code, 2);
+}
+
+}  // namespace
+}  // namespace sagitta
