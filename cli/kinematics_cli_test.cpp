@@ -95,6 +95,8 @@ TEST(KinematicsCli, BadInputExitsThreeWithOneLine) {
   // px landmarks without --calib.
   const fs::path px = d / "px.csv";
   std::ofstream(px) << "frame,time_s,heel_x_px,heel_y_px\n0,0,1,2\n1,0.04,2,3\n2,0.08,3,4\n3,0.12,4,5\n";
+  const fs::path none = d / "none.csv";
+  std::ofstream(none) << "frame,time_s,elbow_x_m,elbow_y_m\n0,0,1,2\n1,0.04,2,3\n";
   const std::vector<Case> cases = {
       {"kinematics " + px.string() + " --subject " + subj + " --out " + (d / "o1").string(), "--calib"},
       {"kinematics " + kA1 + " --map ribcage=elbow --subject " + subj + " --out " + (d / "o2").string(), "elbow"},
@@ -103,7 +105,7 @@ TEST(KinematicsCli, BadInputExitsThreeWithOneLine) {
       {"kinematics " + kA1 + " --map " + kMap + " --anthropometry dempster --subject " + subj + " --out " +
            (d / "o4").string(),
        "anthropometry"},
-      {"kinematics " + kA1 + " --subject " + subj + " --out " + (d / "o5").string(), "no landmark columns"},
+      {"kinematics " + none.string() + " --subject " + subj + " --out " + (d / "o5").string(), "no landmark columns"},
   };
   for (const Case& c : cases) {
     const auto r = RunSagitta(c.args);
