@@ -62,15 +62,20 @@ CalibrateReport Calibrate(PlaneMethod method) {
     o.plane.board = ParseBoardSpec(plane["board"].as<std::string>(), plane["square_m"].as<double>());
     o.plane.origin_m = {plane["origin_m"][0].as<double>(), plane["origin_m"][1].as<double>()};
     o.plane.method = method;
+    o.check_images = false;  // the CLI tests cover them
     o.out = o.out.parent_path() / Cat("calib_", ToString(method), ".yml");
     return RunCalibrate(o);
   }
 }
 
 const CalibrateReport& Calibrated(PlaneMethod method = PlaneMethod::kPose) {
-  static const CalibrateReport pose = Calibrate(PlaneMethod::kPose);
+  // ctest runs each test in its own process: calibrate only what the test needs.
+  if (method == PlaneMethod::kPose) {
+    static const CalibrateReport pose = Calibrate(PlaneMethod::kPose);
+    return pose;
+  }
   static const CalibrateReport homography = Calibrate(PlaneMethod::kHomography);
-  return method == PlaneMethod::kPose ? pose : homography;
+  return homography;
 }
 
 class CalibrateSynthPlane : public ::testing::TestWithParam<PlaneMethod> {};

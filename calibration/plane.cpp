@@ -102,9 +102,8 @@ PlaneResult CalibratePlaneFromBoard(const CameraModel& intrinsics, const cv::Mat
   }
 
   if (options.method == PlaneMethod::kPose) {
-    // With the intrinsics known, the plane is a rigid pose (6 unknowns); a free homography has 8
-    // and its two extra (perspective) terms extrapolate a small board's noise over the whole
-    // walkway.
+    // With the intrinsics known, the plane is a rigid pose (6 unknowns); a free homography has 8,
+    // whose two extra (perspective) terms a small or steeply viewed board constrains poorly.
     result.method = "board_pose";
     std::vector<cv::Point3d> obj;
     for (const Eigen::Vector2d& p : result.corners_lab_m) obj.emplace_back(p.x(), p.y(), 0.0);
