@@ -1,11 +1,14 @@
 // Tracker throughput against the decoding ceiling, measured side by side in one run:
 //   - TrackVsDecode/<720|1080>: each iteration decodes the clip alone (FrameSampler, every frame
 //     to BGR) and then runs the whole tracker on it (decode + detect + label + track, overlays
-//     off), timing both; counters: decode_fps, track_fps and their ratio (goal >= 0.85).
+//     off), timing both; counters: decode_fps, track_fps and their ratio (goal >= 0.85), and the
+//     same ratio in process CPU time (cpu_ratio), which a loaded machine distorts less.
 //   - Overlay/<720|1080>: the overlay pass (decode + draw + JPEG per frame + MP4); counter
 //     overlay_ms_per_frame = (overlay pass - decode alone) / frames.
 // Clips: `sagitta synth` renders 4 s, 25 fps walking clips at 1280x720 and 1920x1080 once into
 // $TMPDIR/sagitta_tracker_bench/ (SAGITTA_EXE is compiled in).
+#include <sys/resource.h>
+
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -34,6 +37,14 @@ fs::path Clip(int height) {
   return clip;
 }
 
+// CPU seconds of the whole process (all decoder threads): on a loaded machine wall-clock ratios
+// are distorted by how the scheduler shares the cores; CPU-time ratios much less.
+double ProcessCpuSeconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
 double DecodeOnce(const fs::path& clip, long long* frames) {
   const auto t0 = Clock::now();
   sagitta::FrameSamplingOptions o;
@@ -55,19 +66,26 @@ void TrackVsDecode(benchmark::State& state) {
   }
   sagitta::TrackOptions opt;
   opt.sampling.native = true;
-  double decode_s = 0, track_s = 0;
+  double decode_s = 0, track_s = 0, decode_cpu = 0, track_cpu = 0;
   long long frames = 0;
   for (auto _ : state) {
+    double c0 = ProcessCpuSeconds();
     decode_s += DecodeOnce(clip, &frames);
+    double c1 = ProcessCpuSeconds();
+    decode_cpu += c1 - c0;
     const auto t0 = Clock::now();
     const sagitta::TrackResult r = sagitta::TrackVideo(clip, opt);
     benchmark::DoNotOptimize(r.frames.data());
     track_s += std::chrono::duration<double>(Clock::now() - t0).count();
+    track_cpu += ProcessCpuSeconds() - c1;
   }
   const double n = static_cast<double>(state.iterations()) * frames;
   state.counters["decode_fps"] = n / decode_s;
   state.counters["track_fps"] = n / track_s;
   state.counters["ratio"] = decode_s / track_s;
+  state.counters["cpu_ratio"] = decode_cpu / track_cpu;
+  state.counters["decode_cpu_ms_per_frame"] = 1000 * decode_cpu / n;
+  state.counters["track_cpu_ms_per_frame"] = 1000 * track_cpu / n;
   state.counters["frames"] = static_cast<double>(frames);
 }
 

@@ -9,5 +9,11 @@ sagitta_add_test(tracker unit
   SOURCES blob_detector_test.cpp hungarian_test.cpp marker_filter_test.cpp video_frames_test.cpp
           tracker_test.cpp
   DEPS sagitta_tracker)
-sagitta_add_test(tracker synth SOURCES tracker_synth_test.cpp DEPS sagitta_tracker
-  FIXTURES synth_default synth_rtl_50fps synth_1080p)
+# The issue's numbers on the synth clips: one executable per fixture (the helper takes one).
+foreach(fixture synth_default synth_rtl_50fps synth_1080p)
+  sagitta_add_test(tracker ${fixture} SOURCES tracker_synth_test.cpp DEPS sagitta_tracker
+    FIXTURES ${fixture})
+  if(SAGITTA_BUILD_TESTS)
+    target_compile_definitions(tracker_${fixture} PRIVATE SAGITTA_TRACKER_FIXTURE="${fixture}")
+  endif()
+endforeach()

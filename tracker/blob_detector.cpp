@@ -66,9 +66,16 @@ void BlobDetector::Detect(const cv::Mat& bgr, cv::Rect roi, std::vector<Blob>* o
   SAGITTA_CHECK(bgr.type() == CV_8UC3, "expected a BGR image");
   roi &= cv::Rect(0, 0, bgr.cols, bgr.rows);
   if (roi.width < 3 || roi.height < 3) return;
-  ToIntensity(bgr, roi, &intensity_);
-  const double level = options_.marker == MarkerKind::kWhite ? options_.threshold : 0.5;
-  cv::threshold(intensity_, binary_, level, 255, cv::THRESH_BINARY);
+  const bool white = options_.marker == MarkerKind::kWhite;
+  if (white) {
+    // min(B,G,R) > T  <=>  every channel > T: one vectorised inRange gives the binary image;
+    // the min-channel intensity is computed only in each blob's small window below.
+    const int lo = static_cast<int>(std::floor(options_.threshold)) + 1;
+    cv::inRange(bgr(roi), cv::Scalar(lo, lo, lo), cv::Scalar(255, 255, 255), binary_);
+  } else {
+    ToIntensity(bgr, roi, &intensity_);
+    cv::threshold(intensity_, binary_, 0.5, 255, cv::THRESH_BINARY);
+  }
   contours_.clear();
   cv::findContours(binary_, contours_, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
   for (const auto& c : contours_) {
@@ -76,7 +83,15 @@ void BlobDetector::Detect(const cv::Mat& bgr, cv::Rect roi, std::vector<Blob>* o
     const double bb_area = static_cast<double>(bb.area());
     if (bb_area < options_.min_area_px || bb_area > 4.0 * options_.max_area_px) continue;
     Blob blob;
-    if (!Refine(intensity_, roi.tl(), bb, &blob)) continue;
+    if (white) {
+      const int margin = std::max(3, std::max(bb.width, bb.height) / 2);
+      cv::Rect win(bb.x - margin, bb.y - margin, bb.width + 2 * margin, bb.height + 2 * margin);
+      win &= cv::Rect(0, 0, roi.width, roi.height);
+      ToIntensity(bgr, win + roi.tl(), &intensity_);
+      if (!Refine(intensity_, roi.tl() + win.tl(), bb - win.tl(), &blob)) continue;
+    } else {
+      if (!Refine(intensity_, roi.tl(), bb, &blob)) continue;
+    }
     if (blob.area_px < options_.min_area_px || blob.area_px > options_.max_area_px) continue;
     if (blob.circularity < options_.min_circularity) continue;
     if (blob.contrast < options_.min_contrast) continue;

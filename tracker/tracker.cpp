@@ -554,9 +554,10 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
   bool rtl = false;
   bool have_direction = false;
   std::string evidence;
+  size_t label_checked = 0;  // frames [0, label_checked) already rejected
   auto try_label = [&]() {
     // The first frame (with its successor) that the labelling rules accept.
-    for (size_t k = 0; k + 1 < buf.size() && label_k < 0; ++k) {
+    for (size_t k = label_checked; k + 1 < buf.size() && label_k < 0; ++k, label_checked = k) {
       const std::vector<Blob> mk = Moving(buf[k].blobs, statics, opt.static_radius_px);
       const std::vector<Blob> mn = Moving(buf[k + 1].blobs, statics, opt.static_radius_px);
       const auto a = LabelSix(mk, rtl), b = LabelSix(mn, rtl);
