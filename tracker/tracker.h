@@ -37,7 +37,7 @@ struct TrackOptions {
   int max_gap_frames = 6;
   // Static-background test: a blob that stays within static_radius_px in at least
   // static_fraction of the frames of the first >= static_window_s seconds is background.
-  double static_window_s = 1.0;
+  double static_window_s = 0.6;
   double static_radius_px = 1.5;
   double static_fraction = 0.9;
   // Automatic labelling gives up (ProcessingError) after this much clip time.
