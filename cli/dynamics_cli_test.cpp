@@ -79,7 +79,7 @@ fs::path MakeKinematicsDir(const std::string& name) {
   Write(dir / "angles.csv", an.str());
   std::ostringstream j;
   j << R"({"walking_direction": "left_to_right", "sample_rate_hz": 25,
-  "consistent_fit": {"applied": false, "note": "test", "residual_rms_m": 0, "fitted_lengths_m": {}},
+  "consistent_fit": {"applied": false, "ran": false, "note": "test", "residual_rms_m": 0, "fitted_lengths_m": {}},
   "model": {
     "foot": {"proximal": "malleolus", "distal": "metatarsal", "axis_from": "heel", "axis_to": "metatarsal",
              "length_m": 0.17, "mass_kg": 1.0, "com_from_proximal_m": 0.085, "inertia_kgm2": 0.003, "source": "test"},
