@@ -148,9 +148,9 @@ void Print(const char* title, const std::vector<Row>& rows) {
 }
 
 // The bar for every one of the 12 curves. Measured (see the printed table and docs/dynamics.md):
-// with the kinematics' defaults, the ankle (Rx, Ry, moment), knee Ry and moment and hip Ry meet
-// it; knee Rx, hip Rx, hip moment and the three powers do not, their errors concentrated in the
-// first and last ~5 frames (the filter's end handling: accelerations at the ends of a cut-out
+// with the kinematics' defaults, ankle Rx/Ry/moment, knee Rx/Ry/moment, hip Ry and knee power
+// meet it; hip Rx, hip moment (r), ankle power (r) and hip power do not, their errors concentrated
+// in the first and last ~5 frames (the filter's end handling: accelerations at the ends of a cut-out
 // trial are not determined by the data). Kept at the bar, not loosened, and therefore
 // disabled until the kinematics' end handling closes the gap.
 void ExpectBar(const std::vector<Row>& rows, const std::vector<std::string>& names) {
@@ -190,8 +190,8 @@ TEST(WinterPipeline, TableA5A7AllFramesKinematicsDefaults) {
               dopt.forward_window_s, r.forward_window_max_error_deg[0],
               r.forward_window_max_error_deg[1], r.forward_window_max_error_deg[2]);
   // The curves that meet the bar now (any regression fails here).
-  ExpectBar(rows, {"foot_ankle_Rx_N", "foot_ankle_Ry_N", "foot_ankle_moment_Nm", "leg_knee_Ry_N",
-                   "thigh_hip_Ry_N"});
+  ExpectBar(rows, {"foot_ankle_Rx_N", "foot_ankle_Ry_N", "foot_ankle_moment_Nm", "leg_knee_Rx_N",
+                   "leg_knee_Ry_N", "leg_knee_moment_Nm", "thigh_hip_Ry_N", "knee_muscle_power_W"});
   // The windowed forward drift is printed, not asserted: it depends on the kinematics' version
   // (0.36/0.25/0.21 deg with kinematics at commit 678a09a, several degrees with later ones).
 }
