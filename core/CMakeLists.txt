@@ -3,5 +3,5 @@ sagitta_add_library(core
   DEPS Eigen3::Eigen nlohmann_json::nlohmann_json yaml-cpp)
 
 sagitta_add_test(core tests
-  SOURCES csv_test.cpp io_test.cpp landmark_table_test.cpp subject_test.cpp
+  SOURCES csv_test.cpp io_test.cpp landmark_table_test.cpp subject_test.cpp finite_runs_test.cpp
   DEPS sagitta_core)

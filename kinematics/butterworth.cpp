@@ -9,6 +9,7 @@
 #include <Eigen/Dense>
 
 #include "core/error.h"
+#include "core/finite_runs.h"
 
 namespace sagitta {
 
@@ -210,25 +211,16 @@ std::vector<double> ButterworthFiltFilt(std::span<const double> x, double sample
   const BiquadCoefficients c = DesignDoublePassLowPass(options.cutoff_hz, sample_rate_hz);
   FilterReport rep;
   std::vector<double> out(x.size(), std::numeric_limits<double>::quiet_NaN());
-  std::size_t i = 0;
-  while (i < x.size()) {
-    if (!std::isfinite(x[i])) {
-      ++i;
-      continue;
-    }
-    std::size_t j = i;
-    while (j < x.size() && std::isfinite(x[j])) ++j;
-    const std::size_t len = j - i;
-    if (len < static_cast<std::size_t>(options.min_run_samples)) {
+  for (const IndexRange& r : FiniteRuns(x)) {
+    if (r.size() < static_cast<std::size_t>(options.min_run_samples)) {
       ++rep.short_runs;
-      rep.dropped_samples += len;
+      rep.dropped_samples += r.size();
     } else {
-      const std::vector<double> run(x.begin() + i, x.begin() + j);
+      const std::vector<double> run(x.begin() + r.begin, x.begin() + r.end);
       const std::vector<double> f = FilterRun(run, c, options, sample_rate_hz);
-      std::copy(f.begin(), f.end(), out.begin() + i);
+      std::copy(f.begin(), f.end(), out.begin() + r.begin);
       ++rep.runs;
     }
-    i = j;
   }
   if (report != nullptr) *report = rep;
   return out;

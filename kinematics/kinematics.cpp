@@ -8,6 +8,7 @@
 
 #include "core/csv.h"
 #include "core/error.h"
+#include "core/finite_runs.h"
 
 #if SAGITTA_HAVE_CONSISTENT_FIT
 #include "kinematics/consistent_fit.h"
@@ -51,23 +52,14 @@ struct Derivs {
 };
 Derivs SplineDerivatives(const std::vector<double>& x, const std::vector<double>& t, SplineBoundary bc) {
   Derivs d{x, std::vector<double>(x.size(), kNaN), std::vector<double>(x.size(), kNaN)};
-  std::size_t i = 0;
-  while (i < x.size()) {
-    if (!std::isfinite(x[i])) {
-      ++i;
-      continue;
+  for (const IndexRange& r : FiniteRuns(x)) {
+    if (r.size() < 2) continue;
+    const CubicSpline s(std::span<const double>(t).subspan(r.begin, r.size()),
+                        std::span<const double>(x).subspan(r.begin, r.size()), {bc, 0.0, 0.0});
+    for (std::size_t k = r.begin; k < r.end; ++k) {
+      d.v[k] = s.FirstDerivative(t[k]);
+      d.a[k] = s.SecondDerivative(t[k]);
     }
-    std::size_t j = i;
-    while (j < x.size() && std::isfinite(x[j])) ++j;
-    if (j - i >= 2) {
-      const CubicSpline s(std::span<const double>(t).subspan(i, j - i),
-                          std::span<const double>(x).subspan(i, j - i), {bc, 0.0, 0.0});
-      for (std::size_t k = i; k < j; ++k) {
-        d.v[k] = s.FirstDerivative(t[k]);
-        d.a[k] = s.SecondDerivative(t[k]);
-      }
-    }
-    i = j;
   }
   return d;
 }
