@@ -34,6 +34,14 @@ LandmarkTable LandmarkTableFromTimeSeries(const TimeSeries& ts, const std::strin
   return t;
 }
 
+LandmarkTable EmptyLandmarkTableLike(const LandmarkTable& like, const std::string& unit) {
+  LandmarkTable t;
+  t.unit = unit;
+  t.frame = like.frame;
+  t.time_s = like.time_s;
+  return t;
+}
+
 TimeSeries LandmarkTableToTimeSeries(const LandmarkTable& table) {
   SAGITTA_CHECK(table.unit == "px" || table.unit == "m", "unit ", table.unit);
   TimeSeries ts(table.time_s, table.frame);

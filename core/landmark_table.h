@@ -29,6 +29,9 @@ struct LandmarkTable {
 // Requires a frame column.
 LandmarkTable LandmarkTableFromTimeSeries(const TimeSeries& ts, const std::string& source);
 
+// A table with the rows (frame, time_s) of `like`, in `unit`, and no landmark yet.
+LandmarkTable EmptyLandmarkTableLike(const LandmarkTable& like, const std::string& unit);
+
 // Converts to a TimeSeries with the contract's columns (present landmarks only).
 TimeSeries LandmarkTableToTimeSeries(const LandmarkTable& table);
 

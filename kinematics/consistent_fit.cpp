@@ -401,14 +401,6 @@ ceres::LinearSolverType ToCeres(FitLinearSolver s, bool prior) {
   return ceres::DENSE_SCHUR;
 }
 
-LandmarkTable EmptyTable(const LandmarkTable& like) {
-  LandmarkTable t;
-  t.unit = "m";
-  t.frame = like.frame;
-  t.time_s = like.time_s;
-  return t;
-}
-
 }  // namespace
 
 std::unique_ptr<ceres::LossFunction> CreateLossFunction(LossType type, double scale) {
@@ -611,13 +603,13 @@ ConsistentFitResult FitConsistent(const Model& model, const LandmarkTable& near,
   r.time_s = near.time_s;
   r.markers_used = markers_used;
   r.q = q;
-  r.landmarks = EmptyTable(near);
+  r.landmarks = EmptyLandmarkTableLike(near, "m");
   for (int k = 0; k < kNumLandmarks; ++k) {
     r.landmarks.x[k].assign(n, kNaN);
     r.landmarks.y[k].assign(n, kNaN);
   }
   if (far) {
-    r.far_landmarks = EmptyTable(near);
+    r.far_landmarks = EmptyLandmarkTableLike(near, "m");
     for (Landmark l : kFarLegLandmarks) {
       r.far_landmarks.x[LandmarkIndex(l)].assign(n, kNaN);
       r.far_landmarks.y[LandmarkIndex(l)].assign(n, kNaN);

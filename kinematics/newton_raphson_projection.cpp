@@ -60,15 +60,6 @@ Eigen::Matrix2d RotD(double phi) {
 
 int IndexOf(ModelPoint p) { return static_cast<int>(p); }
 
-// An empty metre table with the rows of `like`.
-LandmarkTable TableLike(const LandmarkTable& like) {
-  LandmarkTable t;
-  t.unit = "m";
-  t.frame = like.frame;
-  t.time_s = like.time_s;
-  return t;
-}
-
 }  // namespace
 
 void ProjectionOptions::Check() const {
@@ -189,13 +180,13 @@ ProjectionResult ProjectConstantLengths(const Model& model, const LandmarkTable&
   ProjectionResult r;
   r.frame = near.frame;
   r.time_s = near.time_s;
-  r.landmarks = TableLike(near);
+  r.landmarks = EmptyLandmarkTableLike(near, "m");
   for (int k = 0; k < kNumLandmarks; ++k) {
     r.landmarks.x[k].assign(n, kNaN);
     r.landmarks.y[k].assign(n, kNaN);
   }
   if (far_leg != nullptr) {
-    r.far_landmarks = TableLike(near);
+    r.far_landmarks = EmptyLandmarkTableLike(near, "m");
     for (Landmark l : kFar) {
       r.far_landmarks.x[LandmarkIndex(l)].assign(n, kNaN);
       r.far_landmarks.y[LandmarkIndex(l)].assign(n, kNaN);
