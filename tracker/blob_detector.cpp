@@ -1,6 +1,7 @@
 #include "tracker/blob_detector.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include <opencv2/imgproc.hpp>
@@ -8,6 +9,11 @@
 #include "core/error.h"
 
 namespace sagitta {
+namespace {
+// Pixels kept around a blob's refinement window in Blob::patch: room for the covered part of
+// the disc and the occluder next to it.
+constexpr int kPatchExtra = 4;
+}  // namespace
 
 void BlobDetectorOptions::Check() const {
   SAGITTA_CHECK_OPTION(threshold > 0.0 && threshold < 255.0, "threshold", threshold, "in (0, 255)");
@@ -81,10 +87,14 @@ void BlobDetector::Detect(const cv::Mat& bgr, cv::Rect roi, std::vector<Blob>* o
   for (const auto& c : contours_) {
     const cv::Rect bb = cv::boundingRect(c);
     const double bb_area = static_cast<double>(bb.area());
-    if (bb_area < options_.min_area_px || bb_area > 4.0 * options_.max_area_px) continue;
+    // A loose lower bound here: the binary blob of a small, dim or partly covered marker can
+    // be 3 pixels at the detection threshold while its area at the refinement level is fine.
+    if (bb_area < std::min(3.0, options_.min_area_px) || bb_area > 4.0 * options_.max_area_px)
+      continue;
     Blob blob;
     if (white) {
-      const int margin = std::max(3, std::max(bb.width, bb.height) / 2);
+      // The refinement window plus kPatchExtra for the occluded-disc model (Refine).
+      const int margin = std::max(3, std::max(bb.width, bb.height) / 2) + kPatchExtra;
       cv::Rect win(bb.x - margin, bb.y - margin, bb.width + 2 * margin, bb.height + 2 * margin);
       win &= cv::Rect(0, 0, roi.width, roi.height);
       ToIntensity(bgr, win + roi.tl(), &intensity_);
@@ -110,6 +120,13 @@ bool BlobDetector::Refine(const cv::Mat& intensity, cv::Point offset, const cv::
                bbox.height + 2 * margin);
   win &= cv::Rect(0, 0, intensity.cols, intensity.rows);
   const cv::Mat w = intensity(win);
+  {
+    const int e = margin + kPatchExtra;
+    const cv::Rect pw = cv::Rect(bbox.x - e, bbox.y - e, bbox.width + 2 * e, bbox.height + 2 * e) &
+                        cv::Rect(0, 0, intensity.cols, intensity.rows);
+    blob->patch = intensity(pw).clone();
+    blob->patch_origin = offset + pw.tl();
+  }
 
   // Background: median of the window border (robust to a neighbour reaching into it).
   std::vector<uchar> border;
@@ -260,6 +277,153 @@ cv::Point2d FitKnownRadius(const std::vector<cv::Point2f>& boundary, double radi
     if (std::hypot(sx, sy) < 1e-4) break;
   }
   return c;
+}
+
+namespace {
+
+double Logistic(double z) { return 1.0 / (1.0 + std::exp(-z)); }
+
+// Parameters of the occluded-disc model: cx, cy, theta (edge normal, toward the uncovered side),
+// d (distance of the centre inside the uncovered side), arm level, background, peak, the disc's
+// blur scale and the occluder edge's (wider: motion blur and the video's half-resolution chroma).
+constexpr int kNp = 9;
+using Params = std::array<double, kNp>;
+
+struct DiscModel {
+  const std::vector<cv::Point2d>* xy;
+  const std::vector<double>* value;
+  double radius;
+  double Eval(const Params& q, double x, double y) const {
+    const double dx = x - q[0], dy = y - q[1];
+    const double s = std::max(q[7], 0.2);
+    const double disc = Logistic((radius - std::hypot(dx, dy)) / s);
+    const double u = Logistic((std::cos(q[2]) * dx + std::sin(q[2]) * dy + q[3]) / std::max(q[8], 0.2));
+    return q[4] + (q[5] - q[4]) * u + (q[6] - q[5]) * u * disc;
+  }
+  double Cost(const Params& q) const {
+    double c = 0;
+    for (size_t i = 0; i < xy->size(); ++i) {
+      const double r = (*value)[i] - Eval(q, (*xy)[i].x, (*xy)[i].y);
+      c += r * r;
+    }
+    return c;
+  }
+};
+
+// Levenberg-Marquardt with a forward-difference Jacobian (8 unknowns, ~100-300 pixels: cheap,
+// and run only for the few blobs per clip that look partly covered).
+double Minimise(const DiscModel& m, Params* q) {
+  const size_t n = m.xy->size();
+  double cost = m.Cost(*q), lambda = 1e-2;
+  std::vector<std::array<double, kNp>> J(n);
+  std::vector<double> r(n);
+  for (int iter = 0; iter < 40; ++iter) {
+    for (size_t i = 0; i < n; ++i) r[i] = (*m.value)[i] - m.Eval(*q, (*m.xy)[i].x, (*m.xy)[i].y);
+    for (int k = 0; k < kNp; ++k) {
+      Params qh = *q;
+      const double h = k == 2 ? 1e-4 : k >= 4 && k <= 6 ? 1e-2 : 1e-4;
+      qh[k] += h;
+      for (size_t i = 0; i < n; ++i)
+        J[i][k] = (m.Eval(qh, (*m.xy)[i].x, (*m.xy)[i].y) - m.Eval(*q, (*m.xy)[i].x, (*m.xy)[i].y)) / h;
+    }
+    cv::Matx<double, kNp, kNp> A = cv::Matx<double, kNp, kNp>::zeros();
+    cv::Vec<double, kNp> g = cv::Vec<double, kNp>::all(0);
+    for (size_t i = 0; i < n; ++i)
+      for (int a = 0; a < kNp; ++a) {
+        g[a] += J[i][a] * r[i];
+        for (int b = 0; b < kNp; ++b) A(a, b) += J[i][a] * J[i][b];
+      }
+    bool improved = false;
+    for (int tries = 0; tries < 8 && !improved; ++tries) {
+      cv::Matx<double, kNp, kNp> Ad = A;
+      for (int a = 0; a < kNp; ++a) Ad(a, a) += lambda * (A(a, a) + 1e-9);
+      cv::Vec<double, kNp> step;
+      if (!cv::solve(Ad, g, step, cv::DECOMP_CHOLESKY)) { lambda *= 10; continue; }
+      Params qn = *q;
+      for (int a = 0; a < kNp; ++a) qn[a] += step[a];
+      qn[7] = std::clamp(qn[7], 0.2, 3.0);
+      qn[8] = std::clamp(qn[8], 0.2, 3.0);
+      const double cn = m.Cost(qn);
+      if (cn < cost) {
+        const double gain = cost - cn;
+        *q = qn;
+        cost = cn;
+        lambda = std::max(1e-6, lambda / 4);
+        improved = true;
+        if (gain < 1e-6 * cost) return cost;
+      } else {
+        lambda *= 8;
+      }
+    }
+    if (!improved) break;
+  }
+  return cost;
+}
+
+}  // namespace
+
+OccludedDiscFit FitOccludedDisc(const Blob& blob, double radius, cv::Rect image) {
+  OccludedDiscFit out;
+  out.center = blob.center;
+  if (blob.patch.empty() || radius <= 0.5) return out;
+  // The pixels within radius + 3 px of the blob's centroid (the disc's centre is within
+  // ~radius / 2 of it while at least half of the disc shows).
+  std::vector<cv::Point2d> xy;
+  std::vector<double> value;
+  const double reach = radius + 3.0;
+  const cv::Mat& p = blob.patch;
+  std::vector<uchar> all;
+  for (int y = 0; y < p.rows; ++y)
+    for (int x = 0; x < p.cols; ++x) {
+      const cv::Point2d g(x + blob.patch_origin.x, y + blob.patch_origin.y);
+      all.push_back(p.at<uchar>(y, x));
+      if (std::hypot(g.x - blob.center.x, g.y - blob.center.y) > reach) continue;
+      xy.push_back(g);
+      value.push_back(p.at<uchar>(y, x));
+    }
+  if (xy.size() < 20) return out;
+  std::nth_element(all.begin(), all.begin() + all.size() / 4, all.end());
+  const double low = all[all.size() / 4];
+  const double peak = *std::max_element(value.begin(), value.end());
+  DiscModel m{&xy, &value, radius};
+  // Starts: no occluder, and an edge from each of 8 directions at a depth matching the area.
+  const double ratio = std::clamp(blob.area_px / (CV_PI * radius * radius), 0.3, 1.0);
+  Params best{};
+  double best_cost = 1e300;
+  for (int k = -1; k < 8; ++k) {
+    Params q;
+    const double th = k * CV_PI / 4;
+    const double d0 = k < 0 ? 3 * radius : radius * (2 * ratio - 1);
+    // The centroid of what is left lies on the uncovered side of the centre.
+    const double back = k < 0 ? 0.0 : 0.4 * radius * (1 - ratio);
+    q = {blob.center.x - back * std::cos(th), blob.center.y - back * std::sin(th), th, d0,
+         low, low, peak, 0.6, 0.6};
+    const double c = Minimise(m, &q);
+    if (c < best_cost) { best_cost = c; best = q; }
+  }
+  out.center = {best[0], best[1]};
+  out.rms = std::sqrt(best_cost / xy.size());
+  out.contrast = best[6] - best[5];
+  // Covered fraction by sampling the disc: behind the edge or outside the image.
+  const double nx = std::cos(best[2]), ny = std::sin(best[2]);
+  int in = 0, covered = 0, outside_n = 0;
+  constexpr int kGrid = 24;
+  for (int i = 0; i < kGrid; ++i)
+    for (int j = 0; j < kGrid; ++j) {
+      const double dx = radius * (2 * (i + 0.5) / kGrid - 1), dy = radius * (2 * (j + 0.5) / kGrid - 1);
+      if (dx * dx + dy * dy > radius * radius) continue;
+      ++in;
+      const double gx = best[0] + dx, gy = best[1] + dy;
+      const bool outside = gx < image.x - 0.5 || gy < image.y - 0.5 ||
+                           gx > image.br().x - 0.5 || gy > image.br().y - 0.5;
+      covered += outside || nx * dx + ny * dy + best[3] < 0;
+      outside_n += outside;
+    }
+  out.covered = in ? static_cast<double>(covered) / in : 1.0;
+  out.outside = in ? static_cast<double>(outside_n) / in : 1.0;
+  out.ok = std::hypot(best[0] - blob.center.x, best[1] - blob.center.y) < radius &&
+           out.contrast > 0;
+  return out;
 }
 
 }  // namespace sagitta

@@ -262,11 +262,9 @@ class LegTracker {
     for (int i = 0; i < n; ++i) {
       TrackedPoint& tp = out.points[i];
       const int j = assign[i];
-      bool partial = false;
-      if (j >= 0) partial = cand[j].area_px < opt_.min_area_ratio * ref_area_[i];
-      if (j < 0 || partial) {
+      if (j < 0 || cand[j].area_px < opt_.min_area_ratio * ref_area_[i]) {
         ++lost_run_[i];
-        if (partial)
+        if (j >= 0)
           out.flags.push_back(Cat("partly_hidden:", LandmarkName(kAllLandmarks[i]), "(area ",
                                   std::lround(100 * cand[j].area_px / ref_area_[i]), "%)"));
         else if (rejected[i]) out.flags.push_back(Cat("body_model_reject:", LandmarkName(kAllLandmarks[i])));
@@ -287,12 +285,27 @@ class LegTracker {
       if (!b.boundary.empty()) cv::minEnclosingCircle(b.boundary, mc, mr);
       const bool lopsided = !b.boundary.empty() &&
                             cv::norm(cv::Point2d(mc.x, mc.y) - b.center) > 0.1 * ref_edge_[i];
-      if ((r_area < opt_.partial_area_ratio && lopsided) || edge_cut) {
-        // Partly covered (arm, image edge): the centroid of what is left is biased toward the
-        // uncovered side; the marker's circle through the uncovered arc is not.
-        centre = FitKnownRadius(b.boundary, ref_edge_[i], b.center);
+      double covered = 0.0;
+      if (r_area < opt_.min_fit_area_ratio || (r_area < opt_.partial_area_ratio && lopsided) ||
+          edge_cut) {
+        // Partly covered (arm, other leg, image edge): the centroid of what is left is biased
+        // toward the uncovered side; the model of the known disc behind a straight edge is not,
+        // and it says how much of the marker is hidden.
+        const OccludedDiscFit fit =
+            FitOccludedDisc(b, ref_edge_[i], cv::Rect(0, 0, image_.width, image_.height));
+        if (!fit.ok || fit.covered > opt_.max_covered_fraction ||
+            fit.outside > opt_.max_outside_fraction) {
+          ++lost_run_[i];
+          out.flags.push_back(Cat("partly_hidden:", LandmarkName(kAllLandmarks[i]), "(area ",
+                                  std::lround(100 * r_area), "%, covered ",
+                                  std::lround(100 * fit.covered), "%)"));
+          continue;
+        }
+        centre = fit.center;
+        covered = fit.covered;
         out.flags.push_back(Cat("partly_hidden_fit:", LandmarkName(kAllLandmarks[i]), "(area ",
-                                std::lround(100 * r_area), "%)"));
+                                std::lround(100 * r_area), "%, covered ",
+                                std::lround(100 * covered), "%)"));
       }
       filter_[i].Correct(centre);
       lost_run_[i] = 0;
@@ -304,7 +317,7 @@ class LegTracker {
                                             (0.9 - opt_.detector.min_circularity), 0.0, 1.0);
       const double c_contrast = std::min(1.0, b.contrast / (0.7 * ref_contrast_[i]));
       tp.confidence = std::clamp(std::sqrt(c_gate) * std::sqrt(c_area) * std::sqrt(c_shape) *
-                                     c_contrast, 0.0, 1.0);
+                                     c_contrast * (1.0 - covered), 0.0, 1.0);
       // Slowly follow the marker's appearance (blur changes with speed).
       if (tp.confidence > 0.6 && r_area > opt_.partial_area_ratio &&
           r_area < 1.0 / opt_.partial_area_ratio) {
@@ -478,8 +491,14 @@ void TrackOptions::Check() const {
                        length_tolerance, "in (0, 1)");
   SAGITTA_CHECK_OPTION(min_area_ratio >= 0 && min_area_ratio < 1, "min_area_ratio",
                        min_area_ratio, "in [0, 1)");
+  SAGITTA_CHECK_OPTION(min_fit_area_ratio >= min_area_ratio && min_fit_area_ratio <= 1,
+                       "min_fit_area_ratio", min_fit_area_ratio, "in [min_area_ratio, 1]");
   SAGITTA_CHECK_OPTION(partial_area_ratio >= min_area_ratio && partial_area_ratio <= 1,
                        "partial_area_ratio", partial_area_ratio, "in [min_area_ratio, 1]");
+  SAGITTA_CHECK_OPTION(max_covered_fraction >= 0 && max_covered_fraction < 1,
+                       "max_covered_fraction", max_covered_fraction, "in [0, 1)");
+  SAGITTA_CHECK_OPTION(max_outside_fraction >= 0 && max_outside_fraction <= 0.5,
+                       "max_outside_fraction", max_outside_fraction, "in [0, 0.5]");
   SAGITTA_CHECK_OPTION(accel_mps2 > 0, "accel_mps2", accel_mps2, "> 0");
   SAGITTA_CHECK_OPTION(gate_chi2 > 0, "gate_chi2", gate_chi2, "> 0");
   SAGITTA_CHECK_OPTION(low_confidence >= 0 && low_confidence <= 1, "low_confidence",

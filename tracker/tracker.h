@@ -45,12 +45,22 @@ struct TrackOptions {
   // Segment lengths may deviate from their reference by this fraction (+ 3 px) before an
   // assignment is rejected (skin markers move over the bone by a few percent).
   double length_tolerance = 0.15;
-  // A blob smaller than this fraction of the marker's reference area is a partly hidden
-  // marker: its centroid is biased, so it is not reported `tracked`.
-  double min_area_ratio = 0.55;
-  // Between min_area_ratio and this, the marker is partly covered: its centre is fitted as the
-  // circle of the marker's edge radius through the uncovered arc (FitKnownRadius).
+  // A blob smaller than this fraction of the marker's reference area is a (mostly) hidden
+  // marker: too little of it shows to fit its centre, so it is not reported `tracked`.
+  double min_area_ratio = 0.2;
+  // A blob below min_fit_area_ratio of the reference area, or below partial_area_ratio and
+  // lopsided, or cut by the image edge, is a partly covered marker: its centre and covered
+  // fraction come from the occluded-disc model (FitOccludedDisc) with the marker's tracked edge
+  // radius. It is reported `tracked` (lower confidence, flag partly_hidden_fit) only while the
+  // fitted occluder edge covers at most max_covered_fraction of the disc and the image border
+  // at most max_outside_fraction; else `lost` (flag partly_hidden). The fitted edge lies ~0.1 of
+  // the disc inside the geometric edge (the video's blur and half-resolution chroma darken the
+  // marker next to a limb), so 0.55 stands for ~0.45 geometrically covered: short of half, the
+  // renderer's visibility limit, with a margin.
+  double min_fit_area_ratio = 0.55;
   double partial_area_ratio = 0.85;
+  double max_covered_fraction = 0.55;
+  double max_outside_fraction = 0.45;
   // Kalman process noise: white acceleration of this size at the foot, m/s^2, converted to px
   // with the leg length seen at labelling (~0.85 m); shoulder and trochanter use 0.3 of it.
   double accel_mps2 = 40.0;
