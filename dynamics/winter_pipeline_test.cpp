@@ -5,6 +5,8 @@
 #include <cmath>
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -106,7 +108,8 @@ void Crop(KinematicsResult* k, int pad, const LandmarkTable& original) {
 }
 
 std::vector<Row> RunWinter(const KinematicsOptions& ko, const DynamicsOptions& dopt,
-                           DynamicsResult* out = nullptr, bool stride_padding = false) {
+                           DynamicsResult* out = nullptr, bool stride_padding = false,
+                           KinematicsResult* kin_out = nullptr) {
   const LandmarkTable lt = ReadLandmarksMapped(
       WinterPath("winter_A1_raw_coordinates_cm.flat.csv"),
       ColumnMap::Parse("ribcage=shoulder,hip=trochanter,knee=condyle,ankle=malleolus,met5=metatarsal"));
@@ -117,6 +120,7 @@ std::vector<Row> RunWinter(const KinematicsOptions& ko, const DynamicsOptions& d
   if (stride_padding) Crop(&kin, kPad, lt);
   const DynamicsResult r = ComputeDynamics(kin, WinterForces(), subject, dopt);
   if (out) *out = r;
+  if (kin_out) *kin_out = kin;
   const TimeSeries a5 = ReadWinter("winter_A5_reaction_forces_moments_grf.flat.csv");
   const TimeSeries a7 = ReadWinter("winter_A7_joint_powers_transfer.flat.csv");
   const char* cols[3][3] = {{"foot_ankle_Rx_N", "foot_ankle_Ry_N", "foot_ankle_moment_Nm"},
@@ -214,6 +218,187 @@ TEST(WinterPipeline, TableA5A7AllFramesStridePeriodicEnds) {
   ExpectBar(rows, {"foot_ankle_Rx_N", "foot_ankle_Ry_N", "foot_ankle_moment_Nm", "leg_knee_Rx_N",
                    "leg_knee_Ry_N", "leg_knee_moment_Nm", "thigh_hip_Ry_N",
                    "ankle_muscle_power_W", "knee_muscle_power_W"});
+}
+
+
+// Exploration (env SAG_EXPLORE=1): SAG_PAD predict|periodic|odd|quad, SAG_FC (0 = residual
+// analysis), SAG_FIT 0/1, SAG_ORDER, SAG_STRIDE 0/1 (test-side stride extension).
+TEST(WinterPipeline, Explore) {
+  if (!std::getenv("SAG_EXPLORE")) GTEST_SKIP();
+  auto env = [](const char* k, const char* d) { const char* v = std::getenv(k); return std::string(v ? v : d); };
+  KinematicsOptions ko = WinterKinematicsOptions();
+  const std::string pad = env("SAG_PAD", "predict");
+  PadMode pm = pad == "periodic" ? PadMode::kPeriodic : pad == "odd" ? PadMode::kReflectOdd
+             : pad == "quad" ? PadMode::kReflectOddQuadratic : pad == "none" ? PadMode::kNone : PadMode::kPredict;
+  ko.filter.pad = pm;
+  ko.residual.filter.pad = pm;
+  ko.filter.prediction_order = ko.residual.filter.prediction_order = std::stoi(env("SAG_ORDER", "12"));
+  ko.filter.periodic_max_mismatch = ko.residual.filter.periodic_max_mismatch = std::stod(env("SAG_MISMATCH", "0.1"));
+  ko.cutoff_hz = std::stod(env("SAG_FC", "6"));
+  ko.consistent_fit = env("SAG_FIT", "0") == "1";
+  ko.filter.double_pass_correction = ko.residual.filter.double_pass_correction = env("SAG_UNCORR", "0") != "1";
+  ko.report_consistent_fit = false;
+  KinematicsResult kin;
+  DynamicsResult r;
+  const std::vector<Row> rows = RunWinter(ko, WinterDynamicsOptions(), &r, env("SAG_STRIDE", "0") == "1", &kin);
+  Print(("pad " + pad + " fc " + env("SAG_FC", "6") + " fit " + env("SAG_FIT", "0")).c_str(), rows);
+  int pass = 0;
+  for (const Row& row : rows) pass += row.a.r >= 0.995 && row.a.rms_frac() <= 0.05;
+  std::printf("  PASS %d/12\n", pass);
+  if (env("SAG_DETAIL", "0") != "1") return;
+  const TimeSeries a3 = ReadWinter("winter_A3_segment_linear_angular_kinematics.flat.csv");
+  const TimeSeries a5 = ReadWinter("winter_A5_reaction_forces_moments_grf.flat.csv");
+  const TimeSeries a7 = ReadWinter("winter_A7_joint_powers_transfer.flat.csv");
+  const int n = 106;
+  auto ends_split = [&](const std::vector<double>& e, int first, int last, const char* name) {
+    double se = 0, si = 0; int ne = 0, ni = 0;
+    for (int i = first; i <= last; ++i) {
+      if (!std::isfinite(e[i])) continue;
+      const bool end = i < first + 6 || i > last - 6;
+      (end ? se : si) += e[i] * e[i];
+      (end ? ne : ni) += 1;
+    }
+    std::printf("  %-22s RMS ends(6+6) %8.3f  interior %8.3f  | first 6:", name, std::sqrt(se / ne), std::sqrt(si / ni));
+    for (int i = first; i < first + 6; ++i) std::printf(" %7.2f", e[i]);
+    std::printf("  last 6:");
+    for (int i = last - 5; i <= last; ++i) std::printf(" %7.2f", e[i]);
+    std::printf("\n");
+  };
+  const char* segs[4] = {"foot", "leg", "thigh", "hat"};
+  const char* a3n[4] = {"foot", "leg", "thigh", "halfHAT"};
+  for (int s = 0; s < 4; ++s) {
+    const SegmentKinematics& k = kin.segments.at(segs[s]);
+    const std::string p = a3n[s];
+    std::vector<double> ex(n), ey(n), ea(n), ew(n);
+    const auto ax = a3.Column(p + "_com_ax_mps2"), ay = a3.Column(p + "_com_ay_mps2");
+    const auto al = a3.Column(p + "_alpha_radps2"), om = a3.Column(p + "_omega_radps");
+    for (int i = 0; i < n; ++i) {
+      ex[i] = k.com_a_mps2[i].x() - ax[i];
+      ey[i] = k.com_a_mps2[i].y() - ay[i];
+      ea[i] = k.alpha_radps2[i] - al[i];
+      ew[i] = k.omega_radps[i] - om[i];
+    }
+    const double m = kin.model.at(segs[s]).mass_kg;
+    std::printf("  %s mass %.3f kg\n", segs[s], m);
+    ends_split(ex, 0, n - 1, (p + " ax").c_str());
+    ends_split(ey, 0, n - 1, (p + " ay").c_str());
+    ends_split(ea, 0, n - 1, (p + " alpha").c_str());
+    ends_split(ew, 0, n - 1, (p + " omega").c_str());
+  }
+  const char* cols[3][3] = {{"foot_ankle_Rx_N", "foot_ankle_Ry_N", "foot_ankle_moment_Nm"},
+                            {"leg_knee_Rx_N", "leg_knee_Ry_N", "leg_knee_moment_Nm"},
+                            {"thigh_hip_Rx_N", "thigh_hip_Ry_N", "thigh_hip_moment_Nm"}};
+  for (int j = 0; j < 3; ++j) {
+    const std::vector<double>* got[3] = {&r.joints[j].fx_N, &r.joints[j].fy_N, &r.joints[j].moment_Nm};
+    for (int c = 0; c < 3; ++c) {
+      const auto ref = a5.Column(cols[j][c]);
+      std::vector<double> e(n);
+      for (int i = 0; i < n; ++i) e[i] = (*got[c])[i] - ref[i];
+      ends_split(e, 0, n - 1, cols[j][c]);
+    }
+  }
+  if (std::getenv("SAG_FRAMES")) {
+    const auto ref = a5.Column("thigh_hip_Rx_N");
+    const auto refm = a5.Column("thigh_hip_moment_Nm");
+    const auto t3 = a3.Column("thigh_com_ax_mps2"), l3 = a3.Column("leg_com_ax_mps2"), f3 = a3.Column("foot_com_ax_mps2");
+    std::printf("  frame hipRx ref err | hipM ref err | thigh ax ref err | leg ax ref err | foot ax ref err\n");
+    for (int i = 0; i < n; ++i) {
+      std::printf("  %3d %7.1f %6.1f | %6.1f %5.1f | %6.2f %5.2f | %6.2f %5.2f | %6.2f %5.2f\n", i + 1, ref[i], r.joints[2].fx_N[i] - ref[i],
+                  refm[i], r.joints[2].moment_Nm[i] - refm[i], t3[i], kin.segments.at("thigh").com_a_mps2[i].x() - t3[i],
+                  l3[i], kin.segments.at("leg").com_a_mps2[i].x() - l3[i], f3[i], kin.segments.at("foot").com_a_mps2[i].x() - f3[i]);
+    }
+  }
+  const char* pcols[3] = {"ankle_muscle_power_W", "knee_muscle_power_W", "hip_muscle_power_W"};
+  for (int j = 0; j < 3; ++j) {
+    const auto ref = a7.Column(pcols[j]);
+    std::vector<double> e(ref.size());
+    for (std::size_t i = 0; i < ref.size(); ++i) e[i] = r.joints[j].power_W[i + 1] - ref[i];
+    ends_split(e, 0, static_cast<int>(ref.size()) - 1, pcols[j]);
+  }
+  const char* wn[4] = {"foot", "leg", "thigh", "hat"};
+  const char* w7[4] = {"foot_omega_radps", "leg_omega_radps", "thigh_omega_radps", "HAT_omega_radps"};
+  for (int s = 0; s < 4; ++s) {
+    const auto ref = a7.Column(w7[s]);
+    std::vector<double> e(ref.size());
+    for (std::size_t i = 0; i < ref.size(); ++i) e[i] = kin.segments.at(wn[s]).omega_radps[i + 1] - ref[i];
+    ends_split(e, 0, static_cast<int>(ref.size()) - 1, (std::string("A7 ") + w7[s]).c_str());
+  }
+  for (const auto& f : kin.filters) std::printf("  %s %.2f Hz\n", f.column.c_str(), f.cutoff_hz);
+  {
+    const LandmarkTable lt = ReadLandmarksMapped(
+        WinterPath("winter_A1_raw_coordinates_cm.flat.csv"),
+        ColumnMap::Parse("ribcage=shoulder,hip=trochanter,knee=condyle,ankle=malleolus,met5=metatarsal"));
+    ButterworthOptions bo = ko.filter;
+    bo.pad = PadMode::kPeriodic;
+    for (Landmark l : kAllLandmarks) {
+      for (int ax = 0; ax < 2; ++ax) {
+        FilterReport rep;
+        ButterworthFiltFilt(ax == 0 ? lt.x[LandmarkIndex(l)] : lt.y[LandmarkIndex(l)], 1.0 / (1.501 / 105), bo, &rep);
+        std::printf("  period %s %c: %.2f frames\n", std::string(LandmarkName(l)).c_str(), ax == 0 ? 'x' : 'y', rep.period_s * (105 / 1.501));
+      }
+    }
+  }
+  const TimeSeries a2 = ReadWinter("winter_A2_filtered_marker_kinematics.flat.csv");
+  const TimeSeries a1 = ReadWinter("winter_A1_raw_coordinates_cm.flat.csv");
+  const char* lm[4][3] = {{"trochanter", "hip_greater_trochanter", "hip"}, {"condyle", "knee_lat_femoral_epicondyle", "knee"},
+                          {"malleolus", "ankle_lat_malleolus", "ankle"}, {"shoulder", "ribcage", "ribcage"}};
+  const double dt = 1.501 / 105;
+  for (int l = 0; l < 4; ++l) {
+    for (int ax = 0; ax < 2; ++ax) {
+      const std::vector<double>& our = ax == 0 ? kin.landmarks_m.x[LandmarkIndex(*ParseLandmark(lm[l][0]))]
+                                               : kin.landmarks_m.y[LandmarkIndex(*ParseLandmark(lm[l][0]))];
+      const std::string c = ax == 0 ? "x" : "y";
+      const auto ref = a2.Column(std::string(lm[l][1]) + "_" + c + "_m");
+      const auto refa = a2.Column(std::string(lm[l][1]) + "_a" + c + "_mps2");
+      const auto raw = a1.Column(std::string(lm[l][2]) + "_" + c + "_cm");
+      std::printf("  %s %s: frame, raw-A2 mm, ours-A2 mm, A2 a, ours cd a (diff)\n", lm[l][0], c.c_str());
+      for (int i : {0, 1, 2, 3, 4, 5, 96, 97, 98, 99, 100, 101, 102, 103, 104, 105}) {
+        const double cd = (i > 0 && i < n - 1) ? (our[i + 1] - 2 * our[i] + our[i - 1]) / (dt * dt) : NAN;
+        std::printf("    %3d %7.2f %7.2f %7.2f %7.2f (%6.2f)\n", i + 1, 10 * raw[i] - 1000 * ref[i], 1000 * (our[i] - ref[i]), refa[i], cd, cd - refa[i]);
+      }
+    }
+  }
+}
+
+// Which double-pass cut-off reproduces Winter's A.2 (positions and accelerations) from A.1 in the
+// interior (frames 16..91, away from the ends)? env SAG_FCSCAN=1.
+TEST(WinterPipeline, ExploreCutoffVsA2) {
+  if (!std::getenv("SAG_FCSCAN")) GTEST_SKIP();
+  const TimeSeries a2 = ReadWinter("winter_A2_filtered_marker_kinematics.flat.csv");
+  const TimeSeries a1 = ReadWinter("winter_A1_raw_coordinates_cm.flat.csv");
+  const char* lm[6][2] = {{"hip", "hip_greater_trochanter"}, {"knee", "knee_lat_femoral_epicondyle"},
+                          {"ankle", "ankle_lat_malleolus"}, {"ribcage", "ribcage"}, {"heel", "heel"}, {"fibula", "fibula_head"}};
+  const double fs = 105 / 1.501, dt = 1 / fs;
+  for (int l = 0; l < 6; ++l) {
+    for (const char* c : {"x", "y"}) {
+      std::vector<double> raw = a1.Column(std::string(lm[l][0]) + "_" + c + "_cm");
+      for (double& v : raw) v /= 100;
+      const auto ref = a2.Column(std::string(lm[l][1]) + "_" + c + "_m");
+      const auto refa = a2.Column(std::string(lm[l][1]) + "_a" + c + "_mps2");
+      double best_p = 1e9, best_pf = 0, best_a = 1e9, best_af = 0;
+      std::printf("  %s %s:", lm[l][0], c);
+      const bool corr = std::getenv("SAG_UNCORR") == nullptr;
+      for (double fc = 4.0; fc <= 7.001; fc += 0.02) {
+        ButterworthOptions o;
+        o.cutoff_hz = fc;
+        o.double_pass_correction = corr;
+        const std::vector<double> f = ButterworthFiltFilt(raw, fs, o);
+        double sp = 0, sa = 0;
+        int np = 0;
+        for (int i = 15; i <= 90; ++i) {
+          sp += std::pow(f[i] - ref[i], 2);
+          sa += std::pow((f[i + 1] - 2 * f[i] + f[i - 1]) / (dt * dt) - refa[i], 2);
+          ++np;
+        }
+        sp = std::sqrt(sp / np) * 1000;
+        sa = std::sqrt(sa / np);
+        if (sp < best_p) best_p = sp, best_pf = fc;
+        if (sa < best_a) best_a = sa, best_af = fc;
+        if (std::abs(fc - 4.86) < 0.005 || std::abs(fc - 6.0) < 0.005) std::printf(" [%.1f Hz: %.2f mm %.2f m/s2]", fc, sp, sa);
+      }
+      std::printf(" best pos %.2f Hz (%.3f mm) best acc %.2f Hz (%.2f m/s2)\n", best_pf, best_p, best_af, best_a);
+    }
+  }
 }
 
 }  // namespace

@@ -37,11 +37,29 @@ enum class PadMode {
   // motion of gait past the ends (default: by far the best end accelerations on Winter's trial,
   // see kinematics/winter_test.cpp and docs/kinematics.md).
   kPredict,
+  // Stride-periodic extension: the run is continued by itself one period earlier / later,
+  // x[-k] = x(L - k) + o0 and x[n-1+k] = x(n-1-L+k) + o1, where the period L (fractional samples)
+  // is estimated from the run (the lag in [period_min_s, period_max_s] minimising the mean squared
+  // change x[i+L] - x[i] about its mean, normalised by twice the variance of the linearly
+  // detrended run; sub-sample by a parabola through the minimum; x(.) at fractional indices from
+  // a not-a-knot cubic spline), and o0, o1 anchor the copy to the end: the mean difference between
+  // the first (last) end_fit_samples samples and their copies one period away. So the walking
+  // progression in x and any level difference are carried over, and the filter sees the motion
+  // of the neighbouring stride beyond the end instead of an extrapolation. Falls back to kPredict
+  // when the run is shorter than periodic_min_periods periods of the shortest candidate, or when
+  // the best normalised mismatch exceeds periodic_max_mismatch (not periodic enough).
+  kPeriodic,
 };
 
 struct ButterworthOptions {
   // Requested -3 dB cut-off of the whole (double-pass) filter, Hz. Must be > 0 and < Nyquist.
   double cutoff_hz = 6.0;
+  // true: cutoff_hz is the -3 dB point of the whole double pass (Winter's correction, above).
+  // false: cutoff_hz is the design cut-off of each pass, uncorrected (the double pass is -6 dB
+  // there and -3 dB at about 0.80 cutoff_hz), as in software that predates the correction: Winter's
+  // own Appendix A (Table A.2 is Table A.1 filtered so at 6 Hz, to its print rounding; see
+  // dynamics/winter_pipeline_test.cpp). For reproducing such published processing only.
+  bool double_pass_correction = true;
   // End extension, see PadMode.
   PadMode pad = PadMode::kPredict;
   // Samples added at each end; 0 = automatic: round(3 * sample_rate / cutoff) (3 periods of the
@@ -55,6 +73,13 @@ struct ButterworthOptions {
   // AR order of kPredict (clamped to a third of the run length). 12 models the ~6 harmonics of
   // a stride below 6 Hz; on Winter's trial orders 8-12 give the best end accelerations.
   int prediction_order = 12;
+  // kPeriodic: candidate periods, s (a walking stride is 0.8-2 s; a step half of that), the
+  // shortest run that is extended periodically, in periods of the chosen lag, and the largest
+  // normalised mismatch accepted (0 = exactly periodic, 1 = no better than white noise).
+  double period_min_s = 0.3;
+  double period_max_s = 2.5;
+  double periodic_min_periods = 1.3;
+  double periodic_max_mismatch = 0.1;
   // Valid runs (between NaN gaps) shorter than this are not filtered: returned as NaN and
   // counted in FilterReport::short_runs. At least 2.
   int min_run_samples = 4;
@@ -66,14 +91,17 @@ struct FilterReport {
   int runs = 0;               // valid runs filtered
   int short_runs = 0;         // runs shorter than min_run_samples, returned as NaN
   std::size_t dropped_samples = 0;  // samples of those short runs
+  int periodic_runs = 0;      // kPeriodic: runs extended periodically (the others fell back to kPredict)
+  double period_s = 0.0;      // kPeriodic: period of the last periodically extended run, s
 };
 
 // Coefficients of the single-pass 2nd-order section, y = b0 x + b1 x1 + b2 x2 - a1 y1 - a2 y2,
-// designed so that the double pass is -3 dB at `cutoff_hz`.
+// designed so that the double pass is -3 dB at `cutoff_hz` (corrected = true), or the single pass
+// is -3 dB there (corrected = false: ButterworthOptions::double_pass_correction).
 struct BiquadCoefficients {
   double b0, b1, b2, a1, a2;
 };
-BiquadCoefficients DesignDoublePassLowPass(double cutoff_hz, double sample_rate_hz);
+BiquadCoefficients DesignDoublePassLowPass(double cutoff_hz, double sample_rate_hz, bool corrected = true);
 
 // Winter's double-pass correction factor for `passes` passes of a filter of order `order`.
 double DoublePassCorrection(int order = 2, int passes = 2);
