@@ -9,3 +9,7 @@ sagitta_add_test(dynamics tests
 sagitta_add_test(dynamics winter_pipeline
   SOURCES winter_pipeline_test.cpp
   DEPS sagitta_dynamics)
+
+sagitta_add_test(dynamics forward_winter
+  SOURCES forward_winter_test.cpp
+  DEPS sagitta_dynamics)

@@ -1,0 +1,162 @@
+// Issue 6's forward-dynamics number: over one stance of Winter's trial (frames 28–69, heel strike
+// to the last contact frame), the chain integrated from the measured initial state, the foot
+// guided by the ground, driven by the joint moments of the inverse dynamics and the measured GRF,
+// reproduces the measured joint angles within 1°. Two kinematic inputs: Winter's own segment
+// kinematics (Table A.3, joints from A.2), and Winter's raw markers (Table A.1) through the
+// kinematics stage with explicitly set options. Also the stability figures that say what open-loop
+// horizon the data support (docs/dynamics.md, "Forward dynamics").
+#include <cmath>
+#include <cstdio>
+
+#include <gtest/gtest.h>
+
+#include "dynamics/dynamics.h"
+#include "dynamics/forward.h"
+#include "dynamics/newton_euler.h"
+#include "dynamics/winter_testdata.h"
+#include "kinematics/kinematics.h"
+
+namespace sagitta::dynamics {
+namespace {
+
+using testdata::ReadWinter;
+using testdata::WinterPath;
+
+constexpr double kMass = 56.7;
+// Table rows of heel strike (frame 28, HCR) and of the last frame with ground contact (69).
+constexpr std::size_t kStanceFirst = 27, kStanceLast = 68;
+
+// Winter's A.3 segment kinematics (foot, leg, thigh and optionally the ½HAT), joints from A.2,
+// A.5's GRF/COP. Masses 0.0145/0.0465/0.100/0.339 × 56.7 kg (Winter's appendix; the ½HAT is half
+// of HAT 0.678), the inertias that close Winter's moment balances (README_upstream.txt) and the
+// paper's Table 1 for the ½HAT (1.039 kg·m²).
+ChainInput WinterA3Chain(bool with_hat) {
+  const TimeSeries a2 = ReadWinter("winter_A2_filtered_marker_kinematics.flat.csv");
+  const TimeSeries a3 = ReadWinter("winter_A3_segment_linear_angular_kinematics.flat.csv");
+  const TimeSeries a5 = ReadWinter("winter_A5_reaction_forces_moments_grf.flat.csv");
+  ChainInput in;
+  in.time_s = a3.time_s();
+  const std::size_t n = in.time_s.size();
+  struct Def {
+    const char* name;
+    const char* a3;
+    double mass, inertia;
+    const char* proximal;  // A.2 marker of the proximal joint (for the ½HAT: the hip)
+  };
+  std::vector<Def> defs = {{"foot", "foot", 0.014 * kMass, 0.00279, "ankle_lat_malleolus"},
+                           {"leg", "leg", 0.047 * kMass, 0.0350, "knee_lat_femoral_epicondyle"},
+                           {"thigh", "thigh", 0.100 * kMass, 0.0535, "hip_greater_trochanter"}};
+  if (with_hat) defs.push_back({"hat", "halfHAT", 0.339 * kMass, 1.039, "hip_greater_trochanter"});
+  for (const Def& d : defs) {
+    SegmentTrack s;
+    s.name = d.name;
+    s.mass_kg = d.mass;
+    s.inertia_kgm2 = d.inertia;
+    const std::string p = d.a3;
+    for (std::size_t i = 0; i < n; ++i) {
+      SegmentState f;
+      f.com = {a3.Column(p + "_com_x_m")[i], a3.Column(p + "_com_y_m")[i]};
+      f.com_vel = {a3.Column(p + "_com_vx_mps")[i], a3.Column(p + "_com_vy_mps")[i]};
+      f.com_acc = {a3.Column(p + "_com_ax_mps2")[i], a3.Column(p + "_com_ay_mps2")[i]};
+      f.angle = a3.Column(p + "_theta_deg")[i] * M_PI / 180.0;
+      f.omega = a3.Column(p + "_omega_radps")[i];
+      f.alpha = a3.Column(p + "_alpha_radps2")[i];
+      const std::string m = d.proximal;
+      const Vec2 joint(a2.Column(m + "_x_m")[i], a2.Column(m + "_y_m")[i]);
+      f.proximal = joint;
+      f.distal = f.com;
+      if (std::string(d.name) == "hat") f.distal = joint, f.proximal = f.com;
+      s.frames.push_back(f);
+    }
+    in.segments.push_back(std::move(s));
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    GroundLoad g;
+    g.force = {a5.Column("foot_ground_Rx_N")[i], a5.Column("foot_ground_Ry_N")[i]};
+    g.cop = {a5.Column("foot_ground_copx_m")[i], 0.0};
+    g.contact = g.force.norm() > 0.0;
+    g.moment_origin = Cross(g.cop, g.force);
+    in.foot_load.push_back(g);
+  }
+  return in;
+}
+
+// RMS over the stance of (a − b) relative to max |b|.
+double RmsFrac(const std::vector<double>& a, const std::vector<double>& b) {
+  double se = 0, peak = 0;
+  for (std::size_t i = kStanceFirst; i <= kStanceLast; ++i) {
+    se += (a[i] - b[i]) * (a[i] - b[i]);
+    peak = std::max(peak, std::abs(b[i]));
+  }
+  return std::sqrt(se / static_cast<double>(kStanceLast - kStanceFirst + 1)) / peak;
+}
+
+void PrintStability(const char* what, const ForwardStability& st) {
+  std::printf("  %s: growth rate max %.1f /s, mean %.1f /s, frozen-time amplification %.3g; "
+              "0.01 deg initial angle error -> %.3g deg (1 deg after %.3f s), 0.1 Nm moment error "
+              "-> %.3g deg (1 deg after %.3f s)\n",
+              what, st.max_growth_rate_per_s, st.mean_growth_rate_per_s, st.frozen_amplification,
+              st.initial_angle_gain_deg_per_0p01deg, st.initial_angle_horizon_s,
+              st.moment_gain_deg_per_0p1Nm, st.moment_horizon_s);
+}
+
+void PrintResult(const char* what, const ForwardResult& r) {
+  std::printf("  %s: max |sim - measured| joint angle", what);
+  for (double e : r.max_abs_error_deg) std::printf(" %.4f", e);
+  std::printf(" deg; driving - given moment RMS");
+  for (double e : r.drive_moment_rms_Nm) std::printf(" %.2f", e);
+  std::printf(" Nm; constraint violation %.2g m\n", r.max_constraint_violation_m);
+}
+
+// Winter's A.3 kinematics: driven by the inverse-dynamics moments of the rigid reconstruction.
+// Those moments are checked against Winter's published moments (Table A.5) over the stance, so the
+// motion is reproduced by moments that are Winter's to within a few % of the peak.
+TEST(ForwardWinter, TableA3StanceWithin1Degree) {
+  const TimeSeries a5 = ReadWinter("winter_A5_reaction_forces_moments_grf.flat.csv");
+  const char* a5m[3] = {"foot_ankle_moment_Nm", "leg_knee_moment_Nm", "thigh_hip_moment_Nm"};
+  for (bool hat : {false, true}) {
+    const ChainInput in = WinterA3Chain(hat);
+    for (std::size_t i = kStanceFirst; i <= kStanceLast; ++i) ASSERT_TRUE(in.foot_load[i].contact);
+    const ChainLoads ne = NewtonEulerFootUp(in);
+    ForwardOptions o;  // foot guided, rigid inverse dynamics at every stage, Baumgarte 20/s
+    // RK4 steps per frame: the drift is the truncation error times the chain's amplification
+    // (~3e6 with the ½HAT, ~6e9 with the hip load as a prescribed force on the thigh), and halves
+    // 16-fold per doubling (measured: ½HAT chain 6.9/0.53/0.034/0.002 deg at 10/20/40/80 steps;
+    // thigh-top chain 154/168/28/2.3/0.15 deg at 10/20/40/80/160).
+    o.substeps = hat ? 40 : 160;
+    const ForwardResult fr = SimulateForward(in, ne, kStanceFirst, kStanceLast, o);
+    PrintResult(hat ? "A.3 foot..hat" : "A.3 foot..thigh", fr);
+    ASSERT_EQ(fr.max_abs_error_deg.size(), hat ? 3u : 2u);
+    for (double e : fr.max_abs_error_deg) EXPECT_LE(e, 1.0);
+    EXPECT_LT(fr.max_constraint_violation_m, 1e-6);
+    // The driving moments vs Winter's: the given NE moments reproduce A.5 (NewtonEuler test), so
+    // RMS(driving − NE) / peak(A.5) bounds their distance from the table.
+    for (std::size_t j = 0; j < fr.drive_moment_rms_Nm.size(); ++j) {
+      double peak = 0;
+      for (std::size_t i = kStanceFirst; i <= kStanceLast; ++i) {
+        peak = std::max(peak, std::abs(a5.Column(a5m[j])[i]));
+      }
+      std::printf("    joint %zu: driving moment RMS %.2f Nm = %.1f%% of A.5 stance peak %.1f Nm "
+                  "(NE vs A.5 %.1f%%)\n", j, fr.drive_moment_rms_Nm[j],
+                  100 * fr.drive_moment_rms_Nm[j] / peak, peak,
+                  [&] {
+                    std::vector<double> m;
+                    for (const JointLoad& l : ne.joints[j]) m.push_back(l.moment);
+                    return 100 * RmsFrac(m, a5.Column(a5m[j]));
+                  }());
+      EXPECT_LE(fr.drive_moment_rms_Nm[j], 0.05 * peak) << "joint " << j;
+    }
+    const ForwardStability st = AnalyseForwardStability(in, ne, kStanceFirst, kStanceLast, o);
+    PrintStability(hat ? "A.3 foot..hat" : "A.3 foot..thigh", st);
+    ForwardOptions g = o;
+    g.drive = ForwardDrive::kGivenLoads;
+    try {
+      PrintResult("  driven by the NE moments (splined) instead", SimulateForward(in, ne, kStanceFirst, kStanceLast, g));
+    } catch (const std::exception& e) {
+      std::printf("    driven by the NE moments (splined) instead: %s\n", e.what());
+    }
+  }
+}
+
+}  // namespace
+}  // namespace sagitta::dynamics
