@@ -241,44 +241,6 @@ bool BlobDetector::Refine(const cv::Mat& intensity, cv::Point offset, const cv::
   return true;
 }
 
-cv::Point2d FitKnownRadius(const std::vector<cv::Point2f>& boundary, double radius,
-                           cv::Point2d start) {
-  if (boundary.size() < 8) return start;
-  // While at least half of the disc is uncovered the arc spans >= 180 degrees, so the smallest
-  // circle enclosing the boundary is (nearly) the marker's own circle: a start free of the
-  // centroid's bias toward the uncovered side.
-  cv::Point2f mc;
-  float mr = 0;
-  cv::minEnclosingCircle(boundary, mc, mr);
-  cv::Point2d c(mc.x, mc.y);
-  // Arc points: near the enclosing circle (its radius can fall short of `radius` by the blur
-  // of the occluder's edge).
-  const double band = std::min(radius, static_cast<double>(mr)) - 0.7;
-  for (int iter = 0; iter < 20; ++iter) {
-    double a00 = 0, a01 = 0, a11 = 0, b0 = 0, b1 = 0;
-    int n = 0;
-    for (const cv::Point2f& p : boundary) {
-      const double dx = c.x - p.x, dy = c.y - p.y, d = std::hypot(dx, dy);
-      if (d < band || d < 1e-9) continue;
-      const double jx = dx / d, jy = dy / d, r = d - radius;
-      a00 += jx * jx;
-      a01 += jx * jy;
-      a11 += jy * jy;
-      b0 -= jx * r;
-      b1 -= jy * r;
-      ++n;
-    }
-    if (n < 8) return start;
-    const double det = a00 * a11 - a01 * a01;
-    if (std::abs(det) < 1e-9) return c;
-    const double sx = (a11 * b0 - a01 * b1) / det, sy = (a00 * b1 - a01 * b0) / det;
-    c.x += sx;
-    c.y += sy;
-    if (std::hypot(sx, sy) < 1e-4) break;
-  }
-  return c;
-}
-
 namespace {
 
 double Logistic(double z) { return 1.0 / (1.0 + std::exp(-z)); }

@@ -47,8 +47,7 @@ struct Blob {
   double score = 0.0;         // circularity x min(1, contrast / 100), 0..1
   bool touches_roi_border = false;  // the blob may extend beyond the searched region
   // Outer boundary at the refinement level (pixel centres, full-image coordinates) and its mean
-  // distance from `center`: for a partly covered marker the tracker fits a circle of the
-  // marker's known edge radius to the uncovered arc (FitKnownRadius).
+  // distance from `center` (the marker's edge radius while it is not covered).
   std::vector<cv::Point2f> boundary;
   double edge_radius_px = 0.0;
   // The marker-ness image (min(B,G,R) or in-range V) around the blob, a few px beyond its
@@ -60,7 +59,7 @@ struct Blob {
 // A disc of known edge radius seen behind a straight-edged occluder (a limb's outline, locally
 // straight at the marker's scale) or cut by the image border.
 struct OccludedDiscFit {
-  bool ok = false;
+  bool ok = false;        // converged with the centre within a radius of the blob's centroid
   cv::Point2d center;     // disc centre, px (full image)
   double covered = 0.0;   // fraction of the disc hidden by the occluder or outside the image
   double outside = 0.0;   // the part of `covered` outside the image
@@ -76,14 +75,6 @@ struct OccludedDiscFit {
 // refinement level, so what is left of the marker fixes the centre even when only half of it
 // shows. `image` is the full image rectangle: parts of the disc outside it count as covered.
 OccludedDiscFit FitOccludedDisc(const Blob& blob, double radius, cv::Rect image);
-
-// Centre of a circle of radius `radius` through the uncovered part of `boundary`, starting at
-// `start`. An occluder only removes pixels, so every boundary point lies on or inside the true
-// circle: starting from the boundary's minimum enclosing circle, points more than 0.7 px inside
-// are taken as the occluder's edge and ignored. Gauss-Newton; returns `start` if fewer than 8 arc
-// points remain.
-cv::Point2d FitKnownRadius(const std::vector<cv::Point2f>& boundary, double radius,
-                           cv::Point2d start);
 
 class BlobDetector {
  public:

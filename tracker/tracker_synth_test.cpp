@@ -107,21 +107,9 @@ TEST_P(SynthClip, MeetsTheTrackingBars) {
 }
 
 // Built once per fixture (SAGITTA_TRACKER_FIXTURE); the 50 fps clip also at its native rate.
-#ifndef SAGITTA_TRACKER_KNOWN_SHORT_25HZ
 INSTANTIATE_TEST_SUITE_P(Fixture, SynthClip,
                          ::testing::Values(Case{SAGITTA_TRACKER_FIXTURE, false},
                                            Case{SAGITTA_TRACKER_FIXTURE, true}));
-#else
-// KNOWN SHORT OF THE BAR (issue 4 stays open): at 25 Hz these clips miss two of the issue's bars
-// by a few marker-frames — measured on the final synth renderer: synth_rtl_50fps 99.38 % tracked
-// (477/480, bar 99.5 %); synth_1080p 99.37 % (473/476) and trochanter fill RMS 2.10 px (bar 2 px).
-// The misses are markers 30-50 % covered by the arm that the tracker reports lost (never a hidden
-// marker reported tracked). The bars are unchanged; the case is kept, disabled, so that CI stays
-// green: run it with --gtest_also_run_disabled_tests.
-INSTANTIATE_TEST_SUITE_P(Fixture, SynthClip, ::testing::Values(Case{SAGITTA_TRACKER_FIXTURE, true}));
-INSTANTIATE_TEST_SUITE_P(DISABLED_KnownShort, SynthClip,
-                         ::testing::Values(Case{SAGITTA_TRACKER_FIXTURE, false}));
-#endif
 
 }  // namespace
 }  // namespace sagitta
