@@ -268,29 +268,47 @@ DynamicsResult ComputeDynamics(const KinematicsResult& kin, const ForceRecord& f
       if (e - k > best_len) best_len = e - k, best_a = k;
       k = std::max(e, k + 1);
     }
-    if (best_len >= 3) {
-      const std::size_t last = best_a + best_len - 1;
-      r.forward = SimulateForward(chain, ne, best_a, last, options.forward);
-      r.forward_run = true;
-      r.forward_window_max_error_deg.assign(r.forward.max_abs_error_deg.size(), 0.0);
-      for (std::size_t a = best_a; a < last;) {
-        std::size_t b = a + 1;
-        while (b < last && chain.time_s[b] - chain.time_s[a] < options.forward_window_s) ++b;
-        const ForwardResult w = SimulateForward(chain, ne, a, b, options.forward);
-        for (std::size_t j = 0; j < w.max_abs_error_deg.size(); ++j) {
-          r.forward_window_max_error_deg[j] =
-              std::max(r.forward_window_max_error_deg[j], w.max_abs_error_deg[j]);
-        }
-        a = b;
-      }
-      r.forward.first_frame = frames[best_a];
-      r.forward.last_frame = frames[best_a + best_len - 1];
-      r.forward_note = Cat("stance frames ", r.frame[r.forward.first_frame], "..",
-                           r.frame[r.forward.last_frame], ", ",
-                           options.forward.guided == GuidedSegment::kFoot ? "foot" : "root",
-                           " guided, driven by the Newton-Euler moments");
-    } else {
+    if (best_len < 3) {
       r.forward_note = "no stance of at least 3 frames with complete kinematics";
+    } else {
+      try {
+        const std::size_t last = best_a + best_len - 1;
+        r.forward = SimulateForward(chain, ne, best_a, last, options.forward);
+        r.forward_stability = AnalyseForwardStability(chain, ne, best_a, last, options.forward);
+        r.forward_run = true;
+        r.forward_window_max_error_deg.assign(r.forward.max_abs_error_deg.size(), 0.0);
+        ForwardOptions written = options.forward;
+        written.drive = ForwardDrive::kGivenLoads;
+        for (std::size_t a = best_a; a < last;) {
+          std::size_t b = a + 1;
+          while (b < last && chain.time_s[b] - chain.time_s[a] < options.forward_window_s) ++b;
+          // A window may diverge (the written moments are not the rigid chain's): reported as such.
+          ForwardResult w;
+          try {
+            w = SimulateForward(chain, ne, a, b, written);
+          } catch (const ProcessingError&) {
+            w.max_abs_error_deg.assign(r.forward.max_abs_error_deg.size(),
+                                       std::numeric_limits<double>::infinity());
+          }
+          for (std::size_t j = 0; j < w.max_abs_error_deg.size(); ++j) {
+            r.forward_window_max_error_deg[j] =
+                std::max(r.forward_window_max_error_deg[j], w.max_abs_error_deg[j]);
+          }
+          a = b;
+        }
+        r.forward.first_frame = frames[best_a];
+        r.forward.last_frame = frames[best_a + best_len - 1];
+        r.forward_note = Cat("stance frames ", r.frame[r.forward.first_frame], "..",
+                             r.frame[r.forward.last_frame], ", ",
+                             options.forward.guided == GuidedSegment::kFoot ? "foot" : "root",
+                             " guided, driven by ",
+                             options.forward.drive == ForwardDrive::kRigidInverseDynamics
+                                 ? "the rigid chain's Newton-Euler loads at every RK4 stage"
+                                 : "the written Newton-Euler moments");
+      } catch (const ProcessingError& e) {
+        r.forward_run = false;
+        r.forward_note = Cat("forward check failed: ", e.what());
+      }
     }
   }
 
@@ -393,8 +411,26 @@ nlohmann::json DynamicsSummary(const DynamicsResult& r, const DynamicsOptions& o
       we[kJointNames[k]] = num(r.forward_window_max_error_deg[k]);
     }
     fw["window_s"] = o.forward_window_s;
+    fw["window_drive"] = "written Newton-Euler moments";
     fw["window_max_abs_joint_angle_error_deg"] = we;
     fw["max_constraint_violation_m"] = r.forward.max_constraint_violation_m;
+    fw["drive"] = o.forward.drive == ForwardDrive::kRigidInverseDynamics ? "rigid_inverse_dynamics"
+                                                                         : "written_moments";
+    fw["substeps"] = o.forward.substeps;
+    fw["baumgarte_rate_per_s"] = o.forward.baumgarte_rate;
+    nlohmann::json dm;
+    for (std::size_t k = 0; k < r.forward.drive_moment_rms_Nm.size(); ++k) {
+      dm[kJointNames[k]] = num(r.forward.drive_moment_rms_Nm[k]);
+    }
+    fw["driving_minus_written_moment_rms_Nm"] = dm;
+    const ForwardStability& st = r.forward_stability;
+    fw["stability"] = {{"max_growth_rate_per_s", st.max_growth_rate_per_s},
+                       {"mean_growth_rate_per_s", st.mean_growth_rate_per_s},
+                       {"frozen_time_amplification", num(st.frozen_amplification)},
+                       {"deg_from_0p01deg_initial_error", num(st.initial_angle_gain_deg_per_0p01deg)},
+                       {"deg_from_0p1Nm_moment_error", num(st.moment_gain_deg_per_0p1Nm)},
+                       {"horizon_1deg_from_0p01deg_initial_error_s", st.initial_angle_horizon_s},
+                       {"horizon_1deg_from_0p1Nm_moment_error_s", st.moment_horizon_s}};
   }
   j["forward_dynamics"] = fw;
   nlohmann::json cy = nlohmann::json::array();

@@ -41,12 +41,15 @@ struct DynamicsOptions {
   MomentConvention convention = MomentConvention::kWinter;  // of the written files
   // Divide forces, moments and powers by body mass in the written files (N/kg, N·m/kg, W/kg).
   bool per_kg = false;
-  // Run the forward-dynamics check over the stance (the contact frames).
+  // Run the forward-dynamics check over the stance (the contact frames): the whole stance with
+  // `forward` (default: driven by the rigid chain's inverse dynamics, forward.h), its stability
+  // analysis (AnalyseForwardStability), and the windows below.
   bool forward_check = true;
   ForwardOptions forward;
-  // Besides the whole stance, the forward check is also run from the measured state re-set at
-  // the start of consecutive windows of this length (s): the drift within short windows shows
-  // whether the moments reproduce the motion locally, independent of the open-loop instability.
+  // Besides the whole stance, the chain is also driven by the WRITTEN Newton–Euler moments
+  // (ForwardDrive::kGivenLoads) from the measured state re-set at the start of consecutive windows
+  // of this length (s): the drift within windows shorter than the open-loop horizon shows whether
+  // the written moments reproduce the motion locally.
   double forward_window_s = 0.1;
   // Cycle normalisation: points per cycle (0..100 %), heel strike to heel strike.
   int cycle_points = 101;
@@ -90,6 +93,7 @@ struct DynamicsResult {
   bool forward_run = false;
   std::string forward_note;
   ForwardResult forward;
+  ForwardStability forward_stability;
   std::vector<double> forward_window_max_error_deg;  // per joint, max over the windows
   // Cycles (heel strike -> heel strike, from the kinematics' events): start/end times.
   std::vector<std::pair<double, double>> cycles;

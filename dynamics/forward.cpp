@@ -452,7 +452,9 @@ ForwardResult SimulateForward(const ChainInput& in, const ChainLoads& loads,
   SAGITTA_CHECK(first < last && last < in.time_s.size(), "bad span ", first, "..", last);
   const ForwardModel model(in, loads, options);
   const Run run = model.Simulate(first, last, Perturbation{});
-  SAGITTA_CHECK(!run.diverged, "forward simulation diverged at frame ", run.diverged_frame);
+  if (run.diverged) {
+    throw ProcessingError(Cat("forward simulation diverged (non-finite state) at frame ", run.diverged_frame));
+  }
   const int nj = model.joints();
   ForwardResult res;
   res.first_frame = first;
@@ -501,7 +503,9 @@ ForwardStability AnalyseForwardStability(const ChainInput& in, const ChainLoads&
   o.drive = ForwardDrive::kRigidInverseDynamics;
   const ForwardModel model(in, loads, o);
   const Run base = model.Simulate(first, last, Perturbation{});
-  SAGITTA_CHECK(!base.diverged, "forward simulation diverged at frame ", base.diverged_frame);
+  if (base.diverged) {
+    throw ProcessingError(Cat("forward simulation diverged (non-finite state) at frame ", base.diverged_frame));
+  }
   // The response to one perturbation: its max, and the time it first exceeds 1°.
   auto respond = [&](const Perturbation& p, double* gain, double* horizon) {
     const std::vector<double> e = AbsDiffDeg(model.Simulate(first, last, p), base);

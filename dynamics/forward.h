@@ -67,7 +67,7 @@ struct ForwardResult {
 // Simulates frames [first, last] of `in`. `loads` are the inverse-dynamics loads per frame
 // (Winter's convention, as from NewtonEulerFootUp): with kGivenLoads they drive the simulation
 // (joint moments; with kFoot also the top load); with kRigidInverseDynamics they are only
-// compared with the driving moments.
+// compared with the driving moments. ProcessingError if the state becomes non-finite.
 ForwardResult SimulateForward(const ChainInput& in, const ChainLoads& loads,
                               std::size_t first, std::size_t last,
                               const ForwardOptions& options = {});

@@ -13,8 +13,9 @@ namespace sagitta::dynamics {
 namespace {
 
 
-// A rigid three-segment leg (thigh guided, leg and foot free) swinging with analytic motion: the
-// only errors are the linear interpolation of the moments between frames and RK4's.
+// A rigid three-segment leg swinging with analytic motion, both guiding modes, both drives: with
+// the rigid inverse dynamics at every stage the only error is RK4's; with the given Newton–Euler
+// moments (consistent here, the chain being rigid) also their spline interpolation between frames.
 TEST(Forward, RigidChainReproducesItsOwnMotion) {
   ChainInput in;
   const double L_th = 0.314, L_leg = 0.421;
@@ -55,12 +56,55 @@ TEST(Forward, RigidChainReproducesItsOwnMotion) {
   in.segments = {ft, leg, th};
   const ChainLoads ne = NewtonEulerFootUp(in);
   for (GuidedSegment g : {GuidedSegment::kRoot, GuidedSegment::kFoot}) {
-    ForwardOptions o;
-    o.guided = g;
-    const ForwardResult fr = SimulateForward(in, ne, 0, in.time_s.size() - 1, o);
-    for (double e : fr.max_abs_error_deg) EXPECT_LT(e, 0.05);
-    EXPECT_LT(fr.max_constraint_violation_m, 1e-6);
+    for (ForwardDrive d : {ForwardDrive::kRigidInverseDynamics, ForwardDrive::kGivenLoads}) {
+      ForwardOptions o;
+      o.guided = g;
+      o.drive = d;
+      const ForwardResult fr = SimulateForward(in, ne, 0, in.time_s.size() - 1, o);
+      for (double e : fr.max_abs_error_deg) EXPECT_LT(e, 0.05);
+      EXPECT_LT(fr.max_constraint_violation_m, 1e-6);
+      // The rigid chain's inverse dynamics at the frames are the given Newton–Euler moments (the
+      // reference passes through the analytic values and derivatives at every frame).
+      if (d == ForwardDrive::kRigidInverseDynamics) {
+        for (double e : fr.drive_moment_rms_Nm) EXPECT_LT(e, 1e-9);
+      }
+    }
   }
+}
+
+// An inverted pendulum: the foot held still, the leg upright above the ankle with zero ankle
+// moment and the ground force under the ankle carrying both weights — an unstable equilibrium
+// whose growth rate is sqrt(m g d / (I + m d²)) (d: ankle to leg CM). The linearisation must find
+// it, and the perturbed simulations must reach 1° when the linear solutions do: an initial error
+// δ0 grows as δ0 cosh(λt); a constant moment error ΔM gives ΔM / (I_ankle λ²) (cosh(λt) − 1).
+TEST(Forward, InvertedPendulumGrowthRateAndHorizons) {
+  const double mf = 1.0, ml = 3.0, il = 0.03, d = 0.2;
+  ChainInput in;
+  SegmentTrack ft{"foot", mf, 0.003, {}}, leg{"leg", ml, il, {}};
+  for (int i = 0; i <= 150; ++i) {
+    in.time_s.push_back(i / 100.0);
+    ft.frames.push_back({Vec2(0.0, 0.05), Vec2::Zero(), Vec2::Zero(), 0.0, 0.0, 0.0,
+                         Vec2(0.0, 0.1), Vec2(0.1, 0.05)});
+    leg.frames.push_back({Vec2(0.0, 0.1 + d), Vec2::Zero(), Vec2::Zero(), M_PI / 2, 0.0, 0.0,
+                          Vec2(0.0, 0.5), Vec2(0.0, 0.1)});
+    GroundLoad g;
+    g.force = Vec2(0.0, (mf + ml) * kGravity);
+    g.contact = true;
+    in.foot_load.push_back(g);
+  }
+  in.segments = {ft, leg};
+  const ChainLoads ne = NewtonEulerFootUp(in);
+  ASSERT_NEAR(ne.joints[0][0].moment, 0.0, 1e-12);
+  ASSERT_NEAR(ne.joints[1][0].force.norm(), 0.0, 1e-12);
+  const ForwardStability st = AnalyseForwardStability(in, ne, 0, 150);
+  const double ip = il + ml * d * d, lambda = std::sqrt(ml * kGravity * d / ip);
+  EXPECT_NEAR(st.max_growth_rate_per_s, lambda, 1e-5 * lambda);
+  EXPECT_NEAR(st.mean_growth_rate_per_s, lambda, 1e-5 * lambda);
+  EXPECT_NEAR(std::log(st.frozen_amplification), lambda * 1.5, 1e-4);
+  // Horizons are sampled at the frames (0.01 s).
+  EXPECT_NEAR(st.initial_angle_horizon_s, std::acosh(1.0 / 0.01) / lambda, 0.011);
+  const double one_deg = M_PI / 180;
+  EXPECT_NEAR(st.moment_horizon_s, std::acosh(1 + one_deg * ip * lambda * lambda / 0.1) / lambda, 0.011);
 }
 
 }  // namespace

@@ -158,5 +158,89 @@ TEST(ForwardWinter, TableA3StanceWithin1Degree) {
   }
 }
 
+// Winter's raw markers (A.1) through the kinematics stage with explicitly set options (residual-
+// analysis cut-offs clamped to 2–8 Hz, default filter padding, Winter's Appendix-A mass fractions,
+// the consistent (rigid) fit off and on), A.5's GRF unfiltered, ComputeDynamics' own forward
+// check over its longest stance: the ½HAT chain, foot guided, rigid inverse dynamics at every
+// stage.
+void RunA1(bool consistent_fit) {
+  const LandmarkTable lt = ReadLandmarksMapped(
+      WinterPath("winter_A1_raw_coordinates_cm.flat.csv"),
+      ColumnMap::Parse("ribcage=shoulder,hip=trochanter,knee=condyle,ankle=malleolus,met5=metatarsal"));
+  Subject subject;
+  subject.mass_kg = kMass;
+  auto seg = [](const char* p, const char* d, double inertia) {
+    SegmentParameters sp;
+    sp.proximal = p;
+    sp.distal = d;
+    sp.inertia_kgm2 = inertia;
+    return sp;
+  };
+  subject.segments["foot"] = seg("malleolus", "metatarsal", 0.00279);
+  subject.segments["leg"] = seg("condyle", "malleolus", 0.0350);
+  subject.segments["thigh"] = seg("trochanter", "condyle", 0.0535);
+  KinematicsOptions ko;
+  ko.cutoff_hz = 0.0;  // residual analysis per coordinate
+  ko.min_cutoff_hz = 2.0;
+  ko.max_cutoff_hz = 8.0;
+  ko.anthropometry = AnthropometricTable::kWinterAppendixA;
+  ko.consistent_fit = consistent_fit;
+  ko.report_consistent_fit = false;
+  const KinematicsResult kin = ComputeKinematics(lt, subject, ko);
+  const TimeSeries a5 = ReadWinter("winter_A5_reaction_forces_moments_grf.flat.csv");
+  ForceRecord f;
+  f.source = "winter_A5";
+  f.time_s = a5.time_s();
+  f.fx_N = a5.Column("foot_ground_Rx_N");
+  f.fy_N = a5.Column("foot_ground_Ry_N");
+  f.cop_x_m = a5.Column("foot_ground_copx_m");
+  f.cop_y_m.assign(f.time_s.size(), 0.0);
+  f.free_moment_Nm.assign(f.time_s.size(), 0.0);
+  DynamicsOptions dopt;
+  dopt.forces.cutoff_hz = 0.0;  // Winter's A.5 used the plate data as printed
+  const DynamicsResult r = ComputeDynamics(kin, f, subject, dopt);
+  ASSERT_TRUE(r.forward_run) << r.forward_note;
+  std::printf("  A.1 -> kinematics (consistent fit %s): segments", consistent_fit ? "on" : "off");
+  for (const std::string& s : r.segments_used) std::printf(" %s", s.c_str());
+  std::printf("; %s\n", r.forward_note.c_str());
+  EXPECT_EQ(r.frame[r.forward.first_frame], 28);
+  EXPECT_EQ(r.frame[r.forward.last_frame], 69);
+  PrintResult("A.1 -> kinematics", r.forward);
+  PrintStability("A.1 -> kinematics", r.forward_stability);
+  std::printf("  A.1 -> kinematics: driven by the written NE moments, re-set every %.2f s:",
+              dopt.forward_window_s);
+  for (double e : r.forward_window_max_error_deg) std::printf(" %.3f", e);
+  std::printf(" deg\n");
+  // For the record: the whole stance driven by the written moments (splined between frames).
+  if (r.frames_computed == r.time_s.size()) {
+    std::vector<std::size_t> all(r.time_s.size());
+    for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+    const ChainInput chain = ChainFromKinematics(kin, subject, r.ground, all);
+    ForwardOptions g;
+    g.drive = ForwardDrive::kGivenLoads;
+    try {
+      PrintResult("  whole stance driven by the written moments",
+                  SimulateForward(chain, NewtonEulerFootUp(chain), r.forward.first_frame,
+                                  r.forward.last_frame, g));
+    } catch (const ProcessingError& e) {
+      std::printf("    whole stance driven by the written moments: %s\n", e.what());
+    }
+  }
+  for (double e : r.forward.max_abs_error_deg) EXPECT_LE(e, 1.0);
+  // The driving moments are the written ones to within 5% of each joint's stance peak.
+  for (std::size_t j = 0; j < r.forward.drive_moment_rms_Nm.size(); ++j) {
+    double peak = 0;
+    for (std::size_t i = r.forward.first_frame; i <= r.forward.last_frame; ++i) {
+      peak = std::max(peak, std::abs(r.joints[j].moment_Nm[i]));
+    }
+    std::printf("    joint %zu: driving - written moment RMS %.2f Nm = %.1f%% of stance peak %.1f Nm\n",
+                j, r.forward.drive_moment_rms_Nm[j], 100 * r.forward.drive_moment_rms_Nm[j] / peak, peak);
+    EXPECT_LE(r.forward.drive_moment_rms_Nm[j], 0.05 * peak) << "joint " << j;
+  }
+}
+
+TEST(ForwardWinter, TableA1ThroughKinematicsStanceWithin1Degree) { RunA1(false); }
+TEST(ForwardWinter, TableA1ThroughRigidFitStanceWithin1Degree) { RunA1(true); }
+
 }  // namespace
 }  // namespace sagitta::dynamics
