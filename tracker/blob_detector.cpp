@@ -73,6 +73,7 @@ void BlobDetector::Detect(const cv::Mat& bgr, cv::Rect roi, std::vector<Blob>* o
   roi &= cv::Rect(0, 0, bgr.cols, bgr.rows);
   if (roi.width < 3 || roi.height < 3) return;
   const bool white = options_.marker == MarkerKind::kWhite;
+  const bool whole = roi == cv::Rect(0, 0, bgr.cols, bgr.rows);
   if (white) {
     // min(B,G,R) > T  <=>  every channel > T: one vectorised inRange gives the binary image;
     // the min-channel intensity is computed only in each blob's small window below.
@@ -106,8 +107,7 @@ void BlobDetector::Detect(const cv::Mat& bgr, cv::Rect roi, std::vector<Blob>* o
     if (blob.circularity < options_.min_circularity) continue;
     if (blob.contrast < options_.min_contrast) continue;
     blob.touches_roi_border = (bb.x <= 0 || bb.y <= 0 || bb.br().x >= roi.width ||
-                               bb.br().y >= roi.height) &&
-                              roi != cv::Rect(0, 0, bgr.cols, bgr.rows);
+                               bb.br().y >= roi.height) && !whole;
     out->push_back(blob);
   }
 }
@@ -255,46 +255,57 @@ struct DiscModel {
   const std::vector<cv::Point2d>* xy;
   const std::vector<double>* value;
   double radius;
-  double Eval(const Params& q, double x, double y) const {
-    const double dx = x - q[0], dy = y - q[1];
-    const double s = std::max(q[7], 0.2);
-    const double disc = Logistic((radius - std::hypot(dx, dy)) / s);
-    const double u = Logistic((std::cos(q[2]) * dx + std::sin(q[2]) * dy + q[3]) / std::max(q[8], 0.2));
-    return q[4] + (q[5] - q[4]) * u + (q[6] - q[5]) * u * disc;
-  }
-  double Cost(const Params& q) const {
-    double c = 0;
+  // Residuals value - model; with `jac`, also d(model)/d(params) (analytic: the logistic's
+  // derivative is S (1 - S)).
+  double Residuals(const Params& q, std::vector<double>* res,
+                   std::vector<std::array<double, kNp>>* jac) const {
+    const double c = std::cos(q[2]), sn = std::sin(q[2]);
+    const double sd = std::max(q[7], 0.2), so = std::max(q[8], 0.2);
+    double cost = 0;
     for (size_t i = 0; i < xy->size(); ++i) {
-      const double r = (*value)[i] - Eval(q, (*xy)[i].x, (*xy)[i].y);
-      c += r * r;
+      const double dx = (*xy)[i].x - q[0], dy = (*xy)[i].y - q[1];
+      const double rho = std::max(std::hypot(dx, dy), 1e-9);
+      const double zd = (radius - rho) / sd, zu = (c * dx + sn * dy + q[3]) / so;
+      const double D = Logistic(zd), U = Logistic(zu);
+      const double m = q[4] + (q[5] - q[4]) * U + (q[6] - q[5]) * U * D;
+      const double r = (*value)[i] - m;
+      cost += r * r;
+      if (res) (*res)[i] = r;
+      if (!jac) continue;
+      const double dMdU = (q[5] - q[4]) + (q[6] - q[5]) * D, dMdD = (q[6] - q[5]) * U;
+      const double dD = D * (1 - D) / sd, dU = U * (1 - U) / so;
+      std::array<double, kNp>& J = (*jac)[i];
+      J[0] = dMdD * dD * dx / rho - dMdU * dU * c;
+      J[1] = dMdD * dD * dy / rho - dMdU * dU * sn;
+      J[2] = dMdU * dU * (-sn * dx + c * dy);
+      J[3] = dMdU * dU;
+      J[4] = 1 - U;
+      J[5] = U - U * D;
+      J[6] = U * D;
+      J[7] = q[7] > 0.2 ? -dMdD * dD * zd : 0.0;
+      J[8] = q[8] > 0.2 ? -dMdU * dU * zu : 0.0;
     }
-    return c;
+    return cost;
   }
 };
 
-// Levenberg-Marquardt with a forward-difference Jacobian (8 unknowns, ~100-300 pixels: cheap,
-// and run only for the few blobs per clip that look partly covered).
+// Levenberg-Marquardt (9 unknowns, ~100-300 pixels; run only for the few blobs per clip that
+// look partly covered).
 double Minimise(const DiscModel& m, Params* q) {
   const size_t n = m.xy->size();
-  double cost = m.Cost(*q), lambda = 1e-2;
   std::vector<std::array<double, kNp>> J(n);
   std::vector<double> r(n);
-  for (int iter = 0; iter < 40; ++iter) {
-    for (size_t i = 0; i < n; ++i) r[i] = (*m.value)[i] - m.Eval(*q, (*m.xy)[i].x, (*m.xy)[i].y);
-    for (int k = 0; k < kNp; ++k) {
-      Params qh = *q;
-      const double h = k == 2 ? 1e-4 : k >= 4 && k <= 6 ? 1e-2 : 1e-4;
-      qh[k] += h;
-      for (size_t i = 0; i < n; ++i)
-        J[i][k] = (m.Eval(qh, (*m.xy)[i].x, (*m.xy)[i].y) - m.Eval(*q, (*m.xy)[i].x, (*m.xy)[i].y)) / h;
-    }
+  double cost = m.Residuals(*q, &r, &J), lambda = 1e-2;
+  for (int iter = 0; iter < 30; ++iter) {
     cv::Matx<double, kNp, kNp> A = cv::Matx<double, kNp, kNp>::zeros();
     cv::Vec<double, kNp> g = cv::Vec<double, kNp>::all(0);
     for (size_t i = 0; i < n; ++i)
       for (int a = 0; a < kNp; ++a) {
         g[a] += J[i][a] * r[i];
-        for (int b = 0; b < kNp; ++b) A(a, b) += J[i][a] * J[i][b];
+        for (int b = a; b < kNp; ++b) A(a, b) += J[i][a] * J[i][b];
       }
+    for (int a = 0; a < kNp; ++a)
+      for (int b = 0; b < a; ++b) A(a, b) = A(b, a);
     bool improved = false;
     for (int tries = 0; tries < 8 && !improved; ++tries) {
       cv::Matx<double, kNp, kNp> Ad = A;
@@ -305,14 +316,14 @@ double Minimise(const DiscModel& m, Params* q) {
       for (int a = 0; a < kNp; ++a) qn[a] += step[a];
       qn[7] = std::clamp(qn[7], 0.2, 3.0);
       qn[8] = std::clamp(qn[8], 0.2, 3.0);
-      const double cn = m.Cost(qn);
+      const double cn = m.Residuals(qn, nullptr, nullptr);
       if (cn < cost) {
         const double gain = cost - cn;
         *q = qn;
-        cost = cn;
         lambda = std::max(1e-6, lambda / 4);
         improved = true;
-        if (gain < 1e-6 * cost) return cost;
+        if (gain < 1e-6 * cn) return cn;
+        cost = m.Residuals(*q, &r, &J);
       } else {
         lambda *= 8;
       }

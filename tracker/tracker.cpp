@@ -146,7 +146,7 @@ class LegTracker {
       const double lmax = tr / 2 + std::sqrt(std::max(0.0, tr * tr / 4 - det));
       const double r_marker = std::sqrt(ref_area_[i] / CV_PI);
       const double r = std::clamp(std::sqrt(opt_.gate_chi2 * lmax) + 4 * r_marker + 4, 16.0,
-                                  0.5 * std::max(image.width, image.height));
+                                  opt_.max_window_fraction * std::max(image.width, image.height));
       cv::Rect rc(cvFloor(pred_[i].x - r), cvFloor(pred_[i].y - r), cvCeil(2 * r) + 1,
                   cvCeil(2 * r) + 1);
       rc &= cv::Rect(0, 0, image.width, image.height);
@@ -499,6 +499,9 @@ void TrackOptions::Check() const {
                        "max_covered_fraction", max_covered_fraction, "in [0, 1)");
   SAGITTA_CHECK_OPTION(max_outside_fraction >= 0 && max_outside_fraction <= 0.5,
                        "max_outside_fraction", max_outside_fraction, "in [0, 0.5]");
+  SAGITTA_CHECK_OPTION(reacquire_every >= 1, "reacquire_every", reacquire_every, ">= 1 frame");
+  SAGITTA_CHECK_OPTION(max_window_fraction > 0 && max_window_fraction <= 1, "max_window_fraction",
+                       max_window_fraction, "in (0, 1]");
   SAGITTA_CHECK_OPTION(accel_mps2 > 0, "accel_mps2", accel_mps2, "> 0");
   SAGITTA_CHECK_OPTION(gate_chi2 > 0, "gate_chi2", gate_chi2, "> 0");
   SAGITTA_CHECK_OPTION(low_confidence >= 0 && low_confidence <= 1, "low_confidence",
@@ -545,29 +548,43 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
   size_t max_moving = 0, max_any = 0;
   bool ended = false;
   auto direction_from = [&](size_t upto, bool* rtl, std::string* evidence) {
-    // The body translates across the image: compare where the moving blobs are in the first
-    // and the last quarter of the frames that show any (the subject may still be entering).
-    std::vector<std::pair<size_t, double>> with;  // frame index, mean x of its moving blobs
-    for (size_t k = 0; k < upto; ++k) {
-      const std::vector<Blob> mv = Moving(buf[k].blobs, statics, opt.static_radius_px);
-      if (mv.empty()) continue;
-      double x = 0;
-      for (const Blob& b : mv) x += b.center.x;
-      with.emplace_back(k, x / mv.size());
+    // The body translates across the image: the mean x displacement of the moving blobs
+    // between consecutive frames (mutual nearest neighbours). Per-blob displacements, not the
+    // mean position: markers entering or leaving the view would move a mean position the
+    // wrong way.
+    const double reach = std::max(20.0, 0.06 * image.width);
+    double sum_dx = 0;
+    int matches = 0;
+    std::vector<Blob> prev = upto > 0 ? Moving(buf[0].blobs, statics, opt.static_radius_px)
+                                      : std::vector<Blob>{};
+    for (size_t k = 1; k < upto; ++k) {
+      std::vector<Blob> cur = Moving(buf[k].blobs, statics, opt.static_radius_px);
+      auto nearest = [&](const cv::Point2d& p, const std::vector<Blob>& in) {
+        int best = -1;
+        double bd = reach;
+        for (int j = 0; j < static_cast<int>(in.size()); ++j) {
+          const double d = Dist(in[j].center, p);
+          if (d < bd) { bd = d; best = j; }
+        }
+        return best;
+      };
+      for (const Blob& b : cur) {
+        const int j = nearest(b.center, prev);
+        if (j < 0 || nearest(prev[j].center, cur) < 0 ||
+            Dist(cur[nearest(prev[j].center, cur)].center, b.center) > 1e-9)
+          continue;
+        sum_dx += b.center.x - prev[j].center.x;
+        ++matches;
+      }
+      prev = std::move(cur);
     }
-    if (with.size() < 8) return false;
-    const size_t q = with.size() / 4;
-    double early = 0, late = 0;
-    for (size_t i = 0; i < q; ++i) {
-      early += with[i].second;
-      late += with[with.size() - 1 - i].second;
-    }
-    const double shift = (late - early) / q;
-    if (std::abs(shift) < 10.0) return false;
-    *rtl = shift < 0;
-    *evidence = Cat("moving markers shift ", std::lround(shift), " px in x over ",
-                    std::lround(1000 * (buf[with.back().first].time_s - buf[with.front().first].time_s)),
-                    " ms");
+    if (matches < 20) return false;
+    const double mean = sum_dx / matches;
+    if (std::abs(mean) < 0.3) return false;
+    *rtl = mean < 0;
+    *evidence = Cat("moving markers shift ", std::lround(10 * mean) / 10.0,
+                    " px per frame in x on average (", matches, " frame-to-frame matches over ",
+                    std::lround(1000 * (buf[upto - 1].time_s - buf[0].time_s)), " ms)");
     return true;
   };
   bool rtl = false;
@@ -758,10 +775,15 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
   buf.shrink_to_fit();
   if (!ended) {
     FrameDetections f;
+    int since_full = opt.reacquire_every;  // frames since the last full-frame search
     while (next(&f)) {
       f.blobs.clear();
       const std::vector<cv::Rect> windows = fwd.Predict(f.time_s, image);
-      if (fwd.NeedsFullFrame()) {
+      // Re-acquisition in the whole frame only every reacquire_every frames: a marker that has
+      // left the view would otherwise cost a full-frame search on every remaining frame.
+      ++since_full;
+      if (fwd.NeedsFullFrame() && since_full >= opt.reacquire_every) {
+        since_full = 0;
         detector.Detect(bgr, full, &f.blobs);
         ++res.full_frame_detections;
       } else {

@@ -61,6 +61,11 @@ struct TrackOptions {
   double partial_area_ratio = 0.85;
   double max_covered_fraction = 0.55;
   double max_outside_fraction = 0.45;
+  // While a marker has been lost for >= 2 frames (hidden, or out of the view), the whole frame
+  // is searched once every reacquire_every output frames; in between only the windows around
+  // the predictions, at most max_window_fraction of the image's larger side in radius.
+  int reacquire_every = 4;
+  double max_window_fraction = 0.15;
   // Kalman process noise: white acceleration of this size at the foot, m/s^2, converted to px
   // with the leg length seen at labelling (~0.85 m); shoulder and trochanter use 0.3 of it.
   double accel_mps2 = 40.0;
