@@ -17,3 +17,5 @@ foreach(fixture synth_default synth_rtl_50fps synth_1080p)
     target_compile_definitions(tracker_${fixture} PRIVATE SAGITTA_TRACKER_FIXTURE="${fixture}")
   endif()
 endforeach()
+# "Memory must not grow with clip length": peak RSS of tracking a 4 s and a 20 s clip.
+sagitta_add_test(tracker memory SOURCES tracker_memory_test.cpp DEPS sagitta_tracker)
