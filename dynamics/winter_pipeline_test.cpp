@@ -2,10 +2,18 @@
 // stage, plus Table A.5's force-plate GRF and COP, 56.7 kg and Winter's anthropometrics, give
 // ankle, knee and hip reaction forces and moments matching Table A.5 and joint powers matching
 // Table A.7, over ALL frames (ends included): r >= 0.995 and RMS <= 5% of the curve's peak.
+//
+// The validation configuration (WinterProcessingOptions) is Winter's published processing, set
+// explicitly here so that changes of the kinematics' defaults do not move these figures: every
+// coordinate filtered at Winter's 6 Hz with his design (6 Hz per pass, no double-pass correction:
+// kinematics/winter_test.cpp shows it reproduces his Table A.2 from A.1 to print rounding), the
+// product's default end padding (Burg prediction, order 12, chosen on ends that are not this
+// trial's), markers not made rigid (Winter's A.5 came from filtered markers), not-a-knot splines.
 #include <cmath>
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -13,6 +21,7 @@
 #include "dynamics/dynamics.h"
 #include "dynamics/winter_testdata.h"
 #include "kinematics/kinematics.h"
+#include "kinematics/spline.h"
 
 namespace sagitta::dynamics {
 namespace {
@@ -57,70 +66,18 @@ struct Row {
   testdata::Agreement a;
 };
 
-// Stride-periodic extension of the raw markers (an experiment on the trial's ends, not part of the
-// pipeline): `pad` frames before the first and after the last are copied from one stride
-// (`period` frames: Winter's TOR 1 -> 70, HCR 28 -> 97) later / earlier, x shifted by the mean
-// stride displacement of that landmark. Gait is periodic, so the filter then sees plausible data
-// beyond the ends instead of a reflection.
-LandmarkTable StridePeriodicExtension(const LandmarkTable& in, int period, int pad) {
-  const int n = static_cast<int>(in.rows());
-  const double dt = (in.time_s.back() - in.time_s.front()) / (n - 1);
-  LandmarkTable out;
-  out.unit = in.unit;
-  for (int k = -pad; k < n + pad; ++k) {
-    out.frame.push_back(k + 1);
-    out.time_s.push_back(in.time_s.front() + k * dt);
-  }
-  for (int l = 0; l < kNumLandmarks; ++l) {
-    if (in.x[l].empty()) continue;
-    const auto& X = in.x[l];
-    const double shift = 0.5 * ((X[n - 1] - X[n - 1 - period]) + (X[period] - X[0]));
-    for (int k = -pad; k < n + pad; ++k) {
-      const int src = k < 0 ? k + period : (k >= n ? k - period : k);
-      const double sx = k < 0 ? -shift : (k >= n ? shift : 0.0);
-      out.x[l].push_back(X[src] + sx);
-      out.y[l].push_back(in.y[l][src]);
-    }
-  }
-  return out;
-}
-
-// Drops the `pad` extension frames at both ends of a kinematics result (the fields dynamics uses).
-void Crop(KinematicsResult* k, int pad, const LandmarkTable& original) {
-  const std::size_t n = original.rows();
-  auto crop = [&](auto& v) {
-    using T = typename std::decay_t<decltype(v)>::value_type;
-    v = std::vector<T>(v.begin() + pad, v.begin() + pad + n);
-  };
-  k->frame = original.frame;
-  k->time_s = original.time_s;
-  for (int l = 0; l < kNumLandmarks; ++l) {
-    if (!k->landmarks_m.x[l].empty()) crop(k->landmarks_m.x[l]), crop(k->landmarks_m.y[l]);
-  }
-  k->landmarks_m.frame = original.frame;
-  k->landmarks_m.time_s = original.time_s;
-  for (auto& [name, s] : k->segments) {
-    crop(s.angle_rad), crop(s.omega_radps), crop(s.alpha_radps2);
-    crop(s.com_m), crop(s.com_v_mps), crop(s.com_a_mps2);
-  }
-  k->events.clear();
-  k->cycles.clear();
-}
-
+// `post` (optional) edits the kinematics before the dynamics (diagnosis only).
 std::vector<Row> RunWinter(const KinematicsOptions& ko, const DynamicsOptions& dopt,
-                           DynamicsResult* out = nullptr, bool stride_padding = false,
-                           KinematicsResult* kin_out = nullptr) {
+                           DynamicsResult* out = nullptr,
+                           const std::function<void(KinematicsResult*)>& post = nullptr) {
   const LandmarkTable lt = ReadLandmarksMapped(
       WinterPath("winter_A1_raw_coordinates_cm.flat.csv"),
       ColumnMap::Parse("ribcage=shoulder,hip=trochanter,knee=condyle,ankle=malleolus,met5=metatarsal"));
   const Subject subject = WinterSubject();
-  constexpr int kPeriod = 69, kPad = 30;
-  KinematicsResult kin =
-      ComputeKinematics(stride_padding ? StridePeriodicExtension(lt, kPeriod, kPad) : lt, subject, ko);
-  if (stride_padding) Crop(&kin, kPad, lt);
+  KinematicsResult kin = ComputeKinematics(lt, subject, ko);
+  if (post) post(&kin);
   const DynamicsResult r = ComputeDynamics(kin, WinterForces(), subject, dopt);
   if (out) *out = r;
-  if (kin_out) *kin_out = kin;
   const TimeSeries a5 = ReadWinter("winter_A5_reaction_forces_moments_grf.flat.csv");
   const TimeSeries a7 = ReadWinter("winter_A7_joint_powers_transfer.flat.csv");
   const char* cols[3][3] = {{"foot_ankle_Rx_N", "foot_ankle_Ry_N", "foot_ankle_moment_Nm"},
@@ -151,12 +108,7 @@ void Print(const char* title, const std::vector<Row>& rows) {
   }
 }
 
-// The bar for every one of the 12 curves. Measured (see the printed table and docs/dynamics.md):
-// with the kinematics' defaults, ankle Rx/Ry/moment, knee Rx/Ry/moment, hip Ry and knee power
-// meet it; hip Rx, hip moment (r), ankle power (r) and hip power do not, their errors concentrated
-// in the first and last ~5 frames (the filter's end handling: accelerations at the ends of a cut-out
-// trial are not determined by the data). Kept at the bar, not loosened, and therefore
-// disabled until the kinematics' end handling closes the gap.
+// The bar, per curve (all 12 when `names` is empty).
 void ExpectBar(const std::vector<Row>& rows, const std::vector<std::string>& names) {
   for (const Row& row : rows) {
     if (!names.empty() && std::find(names.begin(), names.end(), row.name) == names.end()) continue;
@@ -172,18 +124,35 @@ DynamicsOptions WinterDynamicsOptions() {
   return dopt;
 }
 
-KinematicsOptions WinterKinematicsOptions() {
-  KinematicsOptions ko;  // the kinematics' defaults (residual analysis, padding, consistent fit)
+// Winter's processing (see the file comment), every option that matters stated.
+KinematicsOptions WinterProcessingOptions() {
+  KinematicsOptions ko;
   ko.anthropometry = AnthropometricTable::kWinterAppendixA;
+  ko.cutoff_hz = 6.0;                         // Winter's cut-off, all coordinates
+  ko.filter.double_pass_correction = false;   // Winter's design: 6 Hz per pass
+  ko.filter.pad = PadMode::kPredict;          // the product's default end padding
+  ko.filter.prediction_order = 12;
+  ko.filter.pad_samples = 0;                  // automatic: 3 fs / fc
+  ko.residual.filter = ko.filter;             // (not used: the cut-off is given)
+  ko.spline_boundary = SplineBoundary::kNotAKnot;
+  ko.consistent_fit = false;                  // Winter's A.5 came from the filtered markers
+  ko.report_consistent_fit = false;
+  ko.walking_direction = "left_to_right";
   return ko;
 }
 
-TEST(WinterPipeline, TableA5A7AllFramesKinematicsDefaults) {
+// The curves that meet the bar with Winter's processing (all but hip Rx, whose r is 0.9949).
+const std::vector<std::string> kMeetWinterProcessing = {
+    "foot_ankle_Rx_N",     "foot_ankle_Ry_N",    "foot_ankle_moment_Nm", "leg_knee_Rx_N",
+    "leg_knee_Ry_N",       "leg_knee_moment_Nm", "thigh_hip_Ry_N",       "thigh_hip_moment_Nm",
+    "ankle_muscle_power_W", "knee_muscle_power_W", "hip_muscle_power_W"};
+
+TEST(WinterPipeline, TableA5A7AllFramesWinterProcessing) {
   DynamicsResult r;
   const DynamicsOptions dopt = WinterDynamicsOptions();
-  const std::vector<Row> rows = RunWinter(WinterKinematicsOptions(), dopt, &r);
-  Print("Winter A.1 -> kinematics (defaults) -> dynamics vs A.5 (106 frames) / A.7 (frames 2-70)",
-        rows);
+  const std::vector<Row> rows = RunWinter(WinterProcessingOptions(), dopt, &r);
+  Print("Winter A.1 -> kinematics (Winter's processing: 6 Hz per pass, prediction pad, no fit) -> dynamics "
+        "vs A.5 (106 frames) / A.7 (frames 2-70)", rows);
   std::printf("  NE vs multibody: max force diff %.3g N, moment diff %.3g Nm (rel %.3g)\n",
               r.ne_mb_max_force_diff_N, r.ne_mb_max_moment_diff_Nm, r.ne_mb_max_rel_diff);
   ASSERT_TRUE(r.forward_run);
@@ -193,212 +162,70 @@ TEST(WinterPipeline, TableA5A7AllFramesKinematicsDefaults) {
   std::printf("  forward, re-set every %.2f s: max |angle error| ankle %.3f knee %.3f hip %.3f deg\n",
               dopt.forward_window_s, r.forward_window_max_error_deg[0],
               r.forward_window_max_error_deg[1], r.forward_window_max_error_deg[2]);
-  // The curves that meet the bar now (any regression fails here).
+  ExpectBar(rows, kMeetWinterProcessing);
+  // Hip Rx: its RMS meets the bar (4.0%); its r (0.9949) is checked in the disabled test below.
+  EXPECT_LE(rows[6].a.rms_frac(), 0.05) << rows[6].name;
+}
+
+// All 12 at the bar with Winter's processing. DISABLED: hip Rx r = 0.9949 < 0.995
+// (RMS 4.03% meets it); its error is at the ends (frames 1 and 102-106: -16 N ... +14 N, 1.1 N RMS
+// inside), where A.3's thigh/leg/foot accelerations were computed by Winter from data beyond the
+// trial. The remaining interior difference is the derivative method (see the next test).
+TEST(WinterPipeline, DISABLED_AllTwelveCurvesMeetTheBarWinterProcessing) {
+  ExpectBar(RunWinter(WinterProcessingOptions(), WinterDynamicsOptions()), {});
+}
+
+// Diagnosis, not a product configuration: Winter's accelerations are central second differences
+// of his filtered positions (README: A.2's ax = central differences of A.2's x), the pipeline's
+// are the analytic second derivatives of a cubic spline (1.7% above the true value for a 5 Hz
+// component at 70 Hz, central differences 1.7% below). Replacing, after the kinematics, the
+// interior CM accelerations / velocities and angular accelerations / velocities by Winter's
+// central differences of the same positions and angles (ends: spline) brings all 12 curves
+// within the bar: the remaining gap is that method difference, not the dynamics or the padding.
+// The kinematics stage has no central-difference option (kinematics.cpp, another helper's file).
+TEST(WinterPipeline, WintersCentralDifferencesMeetTheBarOnAllTwelve) {
+  auto central_differences = [](KinematicsResult* k) {
+    const double dt = (k->time_s.back() - k->time_s.front()) / static_cast<double>(k->time_s.size() - 1);
+    for (auto& [name, s] : k->segments) {
+      for (std::size_t i = 1; i + 1 < s.angle_rad.size(); ++i) {
+        s.omega_radps[i] = (s.angle_rad[i + 1] - s.angle_rad[i - 1]) / (2 * dt);
+        s.alpha_radps2[i] = (s.angle_rad[i + 1] - 2 * s.angle_rad[i] + s.angle_rad[i - 1]) / (dt * dt);
+        s.com_v_mps[i] = (s.com_m[i + 1] - s.com_m[i - 1]) / (2 * dt);
+        s.com_a_mps2[i] = (s.com_m[i + 1] - 2 * s.com_m[i] + s.com_m[i - 1]) / (dt * dt);
+      }
+    }
+  };
+  const std::vector<Row> rows =
+      RunWinter(WinterProcessingOptions(), WinterDynamicsOptions(), nullptr, central_differences);
+  Print("the same with Winter's central differences for the interior derivatives (diagnosis)", rows);
+  ExpectBar(rows, {});
+}
+
+// The same trial through sagitta's own processing (not Winter's): residual-analysis cut-off per
+// coordinate with the corrected (-3 dB) design, prediction padding, no fit; and with the rigid
+// consistent fit applied. Regression guards on the curves that meet the bar; the others are
+// printed (docs/dynamics.md).
+TEST(WinterPipeline, TableA5A7AllFramesSagittaProcessing) {
+  KinematicsOptions ko = WinterProcessingOptions();
+  ko.cutoff_hz = 0.0;  // residual analysis per coordinate, clamped to [2, 8] Hz
+  ko.filter.double_pass_correction = true;
+  ko.residual.filter = ko.filter;
+  const std::vector<Row> rows = RunWinter(ko, WinterDynamicsOptions());
+  Print("residual-analysis cut-offs (corrected design), prediction pad, no fit", rows);
   ExpectBar(rows, {"foot_ankle_Rx_N", "foot_ankle_Ry_N", "foot_ankle_moment_Nm", "leg_knee_Rx_N",
                    "leg_knee_Ry_N", "leg_knee_moment_Nm", "thigh_hip_Ry_N", "knee_muscle_power_W"});
-  // The windowed forward drift is printed, not asserted: it depends on the kinematics' version
-  // (0.36/0.25/0.21 deg with kinematics at commit 678a09a, several degrees with later ones).
 }
 
-TEST(WinterPipeline, DISABLED_AllTwelveCurvesMeetTheBarKinematicsDefaults) {
-  ExpectBar(RunWinter(WinterKinematicsOptions(), WinterDynamicsOptions()), {});
-}
-
-// The ends, isolated: the raw markers extended by one stride of the trial itself
-// (StridePeriodicExtension) before filtering, filtered markers without the consistent fit, and
-// one 5 Hz cut-off for all coordinates. NOTE: 5 Hz and "no fit" were chosen from a scan
-// (cut-off 5/6/7/8 Hz or residual analysis, fit on/off, padding modes) on this very trial, so
-// this is a diagnosis of where the residual error lives, not an independent validation.
-TEST(WinterPipeline, TableA5A7AllFramesStridePeriodicEnds) {
-  KinematicsOptions ko = WinterKinematicsOptions();
-  ko.consistent_fit = false;
-  ko.cutoff_hz = 5.0;
-  const std::vector<Row> rows = RunWinter(ko, WinterDynamicsOptions(), nullptr, true);
-  Print("raw markers extended by one stride at both ends, 5 Hz, no consistent fit", rows);
-  ExpectBar(rows, {"foot_ankle_Rx_N", "foot_ankle_Ry_N", "foot_ankle_moment_Nm", "leg_knee_Rx_N",
-                   "leg_knee_Ry_N", "leg_knee_moment_Nm", "thigh_hip_Ry_N",
-                   "ankle_muscle_power_W", "knee_muscle_power_W"});
-}
-
-
-// Exploration (env SAG_EXPLORE=1): SAG_PAD predict|periodic|odd|quad, SAG_FC (0 = residual
-// analysis), SAG_FIT 0/1, SAG_ORDER, SAG_STRIDE 0/1 (test-side stride extension).
-TEST(WinterPipeline, Explore) {
-  if (!std::getenv("SAG_EXPLORE")) GTEST_SKIP();
-  auto env = [](const char* k, const char* d) { const char* v = std::getenv(k); return std::string(v ? v : d); };
-  KinematicsOptions ko = WinterKinematicsOptions();
-  const std::string pad = env("SAG_PAD", "predict");
-  PadMode pm = pad == "periodic" ? PadMode::kPeriodic : pad == "odd" ? PadMode::kReflectOdd
-             : pad == "quad" ? PadMode::kReflectOddQuadratic : pad == "none" ? PadMode::kNone : PadMode::kPredict;
-  ko.filter.pad = pm;
-  ko.residual.filter.pad = pm;
-  ko.filter.prediction_order = ko.residual.filter.prediction_order = std::stoi(env("SAG_ORDER", "12"));
-  ko.filter.periodic_max_mismatch = ko.residual.filter.periodic_max_mismatch = std::stod(env("SAG_MISMATCH", "0.1"));
-  ko.cutoff_hz = std::stod(env("SAG_FC", "6"));
-  ko.consistent_fit = env("SAG_FIT", "0") == "1";
-  ko.filter.double_pass_correction = ko.residual.filter.double_pass_correction = env("SAG_UNCORR", "0") != "1";
-  ko.report_consistent_fit = false;
+TEST(WinterPipeline, TableA5A7AllFramesWinterProcessingConsistentFit) {
+  KinematicsOptions ko = WinterProcessingOptions();
+  ko.consistent_fit = true;  // rigid segments: Winter's markers are not rigid (leg 0.39-0.43 m)
   KinematicsResult kin;
-  DynamicsResult r;
-  const std::vector<Row> rows = RunWinter(ko, WinterDynamicsOptions(), &r, env("SAG_STRIDE", "0") == "1", &kin);
-  Print(("pad " + pad + " fc " + env("SAG_FC", "6") + " fit " + env("SAG_FIT", "0")).c_str(), rows);
-  int pass = 0;
-  for (const Row& row : rows) pass += row.a.r >= 0.995 && row.a.rms_frac() <= 0.05;
-  std::printf("  PASS %d/12\n", pass);
-  if (env("SAG_DETAIL", "0") != "1") return;
-  const TimeSeries a3 = ReadWinter("winter_A3_segment_linear_angular_kinematics.flat.csv");
-  const TimeSeries a5 = ReadWinter("winter_A5_reaction_forces_moments_grf.flat.csv");
-  const TimeSeries a7 = ReadWinter("winter_A7_joint_powers_transfer.flat.csv");
-  const int n = 106;
-  auto ends_split = [&](const std::vector<double>& e, int first, int last, const char* name) {
-    double se = 0, si = 0; int ne = 0, ni = 0;
-    for (int i = first; i <= last; ++i) {
-      if (!std::isfinite(e[i])) continue;
-      const bool end = i < first + 6 || i > last - 6;
-      (end ? se : si) += e[i] * e[i];
-      (end ? ne : ni) += 1;
-    }
-    std::printf("  %-22s RMS ends(6+6) %8.3f  interior %8.3f  | first 6:", name, std::sqrt(se / ne), std::sqrt(si / ni));
-    for (int i = first; i < first + 6; ++i) std::printf(" %7.2f", e[i]);
-    std::printf("  last 6:");
-    for (int i = last - 5; i <= last; ++i) std::printf(" %7.2f", e[i]);
-    std::printf("\n");
-  };
-  const char* segs[4] = {"foot", "leg", "thigh", "hat"};
-  const char* a3n[4] = {"foot", "leg", "thigh", "halfHAT"};
-  for (int s = 0; s < 4; ++s) {
-    const SegmentKinematics& k = kin.segments.at(segs[s]);
-    const std::string p = a3n[s];
-    std::vector<double> ex(n), ey(n), ea(n), ew(n);
-    const auto ax = a3.Column(p + "_com_ax_mps2"), ay = a3.Column(p + "_com_ay_mps2");
-    const auto al = a3.Column(p + "_alpha_radps2"), om = a3.Column(p + "_omega_radps");
-    for (int i = 0; i < n; ++i) {
-      ex[i] = k.com_a_mps2[i].x() - ax[i];
-      ey[i] = k.com_a_mps2[i].y() - ay[i];
-      ea[i] = k.alpha_radps2[i] - al[i];
-      ew[i] = k.omega_radps[i] - om[i];
-    }
-    const double m = kin.model.at(segs[s]).mass_kg;
-    std::printf("  %s mass %.3f kg\n", segs[s], m);
-    ends_split(ex, 0, n - 1, (p + " ax").c_str());
-    ends_split(ey, 0, n - 1, (p + " ay").c_str());
-    ends_split(ea, 0, n - 1, (p + " alpha").c_str());
-    ends_split(ew, 0, n - 1, (p + " omega").c_str());
-  }
-  const char* cols[3][3] = {{"foot_ankle_Rx_N", "foot_ankle_Ry_N", "foot_ankle_moment_Nm"},
-                            {"leg_knee_Rx_N", "leg_knee_Ry_N", "leg_knee_moment_Nm"},
-                            {"thigh_hip_Rx_N", "thigh_hip_Ry_N", "thigh_hip_moment_Nm"}};
-  for (int j = 0; j < 3; ++j) {
-    const std::vector<double>* got[3] = {&r.joints[j].fx_N, &r.joints[j].fy_N, &r.joints[j].moment_Nm};
-    for (int c = 0; c < 3; ++c) {
-      const auto ref = a5.Column(cols[j][c]);
-      std::vector<double> e(n);
-      for (int i = 0; i < n; ++i) e[i] = (*got[c])[i] - ref[i];
-      ends_split(e, 0, n - 1, cols[j][c]);
-    }
-  }
-  if (std::getenv("SAG_FRAMES")) {
-    const auto ref = a5.Column("thigh_hip_Rx_N");
-    const auto refm = a5.Column("thigh_hip_moment_Nm");
-    const auto t3 = a3.Column("thigh_com_ax_mps2"), l3 = a3.Column("leg_com_ax_mps2"), f3 = a3.Column("foot_com_ax_mps2");
-    std::printf("  frame hipRx ref err | hipM ref err | thigh ax ref err | leg ax ref err | foot ax ref err\n");
-    for (int i = 0; i < n; ++i) {
-      std::printf("  %3d %7.1f %6.1f | %6.1f %5.1f | %6.2f %5.2f | %6.2f %5.2f | %6.2f %5.2f\n", i + 1, ref[i], r.joints[2].fx_N[i] - ref[i],
-                  refm[i], r.joints[2].moment_Nm[i] - refm[i], t3[i], kin.segments.at("thigh").com_a_mps2[i].x() - t3[i],
-                  l3[i], kin.segments.at("leg").com_a_mps2[i].x() - l3[i], f3[i], kin.segments.at("foot").com_a_mps2[i].x() - f3[i]);
-    }
-  }
-  const char* pcols[3] = {"ankle_muscle_power_W", "knee_muscle_power_W", "hip_muscle_power_W"};
-  for (int j = 0; j < 3; ++j) {
-    const auto ref = a7.Column(pcols[j]);
-    std::vector<double> e(ref.size());
-    for (std::size_t i = 0; i < ref.size(); ++i) e[i] = r.joints[j].power_W[i + 1] - ref[i];
-    ends_split(e, 0, static_cast<int>(ref.size()) - 1, pcols[j]);
-  }
-  const char* wn[4] = {"foot", "leg", "thigh", "hat"};
-  const char* w7[4] = {"foot_omega_radps", "leg_omega_radps", "thigh_omega_radps", "HAT_omega_radps"};
-  for (int s = 0; s < 4; ++s) {
-    const auto ref = a7.Column(w7[s]);
-    std::vector<double> e(ref.size());
-    for (std::size_t i = 0; i < ref.size(); ++i) e[i] = kin.segments.at(wn[s]).omega_radps[i + 1] - ref[i];
-    ends_split(e, 0, static_cast<int>(ref.size()) - 1, (std::string("A7 ") + w7[s]).c_str());
-  }
-  for (const auto& f : kin.filters) std::printf("  %s %.2f Hz\n", f.column.c_str(), f.cutoff_hz);
-  {
-    const LandmarkTable lt = ReadLandmarksMapped(
-        WinterPath("winter_A1_raw_coordinates_cm.flat.csv"),
-        ColumnMap::Parse("ribcage=shoulder,hip=trochanter,knee=condyle,ankle=malleolus,met5=metatarsal"));
-    ButterworthOptions bo = ko.filter;
-    bo.pad = PadMode::kPeriodic;
-    for (Landmark l : kAllLandmarks) {
-      for (int ax = 0; ax < 2; ++ax) {
-        FilterReport rep;
-        ButterworthFiltFilt(ax == 0 ? lt.x[LandmarkIndex(l)] : lt.y[LandmarkIndex(l)], 1.0 / (1.501 / 105), bo, &rep);
-        std::printf("  period %s %c: %.2f frames\n", std::string(LandmarkName(l)).c_str(), ax == 0 ? 'x' : 'y', rep.period_s * (105 / 1.501));
-      }
-    }
-  }
-  const TimeSeries a2 = ReadWinter("winter_A2_filtered_marker_kinematics.flat.csv");
-  const TimeSeries a1 = ReadWinter("winter_A1_raw_coordinates_cm.flat.csv");
-  const char* lm[4][3] = {{"trochanter", "hip_greater_trochanter", "hip"}, {"condyle", "knee_lat_femoral_epicondyle", "knee"},
-                          {"malleolus", "ankle_lat_malleolus", "ankle"}, {"shoulder", "ribcage", "ribcage"}};
-  const double dt = 1.501 / 105;
-  for (int l = 0; l < 4; ++l) {
-    for (int ax = 0; ax < 2; ++ax) {
-      const std::vector<double>& our = ax == 0 ? kin.landmarks_m.x[LandmarkIndex(*ParseLandmark(lm[l][0]))]
-                                               : kin.landmarks_m.y[LandmarkIndex(*ParseLandmark(lm[l][0]))];
-      const std::string c = ax == 0 ? "x" : "y";
-      const auto ref = a2.Column(std::string(lm[l][1]) + "_" + c + "_m");
-      const auto refa = a2.Column(std::string(lm[l][1]) + "_a" + c + "_mps2");
-      const auto raw = a1.Column(std::string(lm[l][2]) + "_" + c + "_cm");
-      std::printf("  %s %s: frame, raw-A2 mm, ours-A2 mm, A2 a, ours cd a (diff)\n", lm[l][0], c.c_str());
-      for (int i : {0, 1, 2, 3, 4, 5, 96, 97, 98, 99, 100, 101, 102, 103, 104, 105}) {
-        const double cd = (i > 0 && i < n - 1) ? (our[i + 1] - 2 * our[i] + our[i - 1]) / (dt * dt) : NAN;
-        std::printf("    %3d %7.2f %7.2f %7.2f %7.2f (%6.2f)\n", i + 1, 10 * raw[i] - 1000 * ref[i], 1000 * (our[i] - ref[i]), refa[i], cd, cd - refa[i]);
-      }
-    }
-  }
-}
-
-// Which double-pass cut-off reproduces Winter's A.2 (positions and accelerations) from A.1 in the
-// interior (frames 16..91, away from the ends)? env SAG_FCSCAN=1.
-TEST(WinterPipeline, ExploreCutoffVsA2) {
-  if (!std::getenv("SAG_FCSCAN")) GTEST_SKIP();
-  const TimeSeries a2 = ReadWinter("winter_A2_filtered_marker_kinematics.flat.csv");
-  const TimeSeries a1 = ReadWinter("winter_A1_raw_coordinates_cm.flat.csv");
-  const char* lm[6][2] = {{"hip", "hip_greater_trochanter"}, {"knee", "knee_lat_femoral_epicondyle"},
-                          {"ankle", "ankle_lat_malleolus"}, {"ribcage", "ribcage"}, {"heel", "heel"}, {"fibula", "fibula_head"}};
-  const double fs = 105 / 1.501, dt = 1 / fs;
-  for (int l = 0; l < 6; ++l) {
-    for (const char* c : {"x", "y"}) {
-      std::vector<double> raw = a1.Column(std::string(lm[l][0]) + "_" + c + "_cm");
-      for (double& v : raw) v /= 100;
-      const auto ref = a2.Column(std::string(lm[l][1]) + "_" + c + "_m");
-      const auto refa = a2.Column(std::string(lm[l][1]) + "_a" + c + "_mps2");
-      double best_p = 1e9, best_pf = 0, best_a = 1e9, best_af = 0;
-      std::printf("  %s %s:", lm[l][0], c);
-      const bool corr = std::getenv("SAG_UNCORR") == nullptr;
-      for (double fc = 4.0; fc <= 7.001; fc += 0.02) {
-        ButterworthOptions o;
-        o.cutoff_hz = fc;
-        o.double_pass_correction = corr;
-        const std::vector<double> f = ButterworthFiltFilt(raw, fs, o);
-        double sp = 0, sa = 0;
-        int np = 0;
-        for (int i = 15; i <= 90; ++i) {
-          sp += std::pow(f[i] - ref[i], 2);
-          sa += std::pow((f[i + 1] - 2 * f[i] + f[i - 1]) / (dt * dt) - refa[i], 2);
-          ++np;
-        }
-        sp = std::sqrt(sp / np) * 1000;
-        sa = std::sqrt(sa / np);
-        if (sp < best_p) best_p = sp, best_pf = fc;
-        if (sa < best_a) best_a = sa, best_af = fc;
-        if (std::abs(fc - 4.86) < 0.005 || std::abs(fc - 6.0) < 0.005) std::printf(" [%.1f Hz: %.2f mm %.2f m/s2]", fc, sp, sa);
-      }
-      std::printf(" best pos %.2f Hz (%.3f mm) best acc %.2f Hz (%.2f m/s2)\n", best_pf, best_p, best_af, best_a);
-    }
-  }
+  const std::vector<Row> rows = RunWinter(ko, WinterDynamicsOptions(), nullptr,
+                                          [&kin](KinematicsResult* k) { kin = *k; });
+  if (!kin.consistent_fitted) GTEST_SKIP() << "consistent fit not available: " << kin.consistent_fit_note;
+  Print("Winter's processing + consistent fit applied", rows);
+  ExpectBar(rows, {"foot_ankle_Rx_N", "foot_ankle_Ry_N", "foot_ankle_moment_Nm", "leg_knee_Ry_N",
+                   "leg_knee_moment_Nm", "thigh_hip_Ry_N", "ankle_muscle_power_W"});
 }
 
 }  // namespace

@@ -10,7 +10,6 @@
 
 #include "core/error.h"
 #include "core/finite_runs.h"
-#include "kinematics/spline.h"
 
 namespace sagitta {
 
@@ -20,13 +19,6 @@ void ButterworthOptions::Check() const {
   SAGITTA_CHECK_OPTION(end_fit_samples >= 0, "end_fit_samples", end_fit_samples,
                        ">= 0 (0 = automatic)");
   SAGITTA_CHECK_OPTION(prediction_order >= 1, "prediction_order", prediction_order, ">= 1");
-  SAGITTA_CHECK_OPTION(std::isfinite(period_min_s) && period_min_s > 0.0, "period_min_s", period_min_s, "> 0");
-  SAGITTA_CHECK_OPTION(std::isfinite(period_max_s) && period_max_s > period_min_s, "period_max_s",
-                       period_max_s, "> period_min_s");
-  SAGITTA_CHECK_OPTION(std::isfinite(periodic_min_periods) && periodic_min_periods >= 1.0,
-                       "periodic_min_periods", periodic_min_periods, ">= 1");
-  SAGITTA_CHECK_OPTION(std::isfinite(periodic_max_mismatch) && periodic_max_mismatch > 0.0,
-                       "periodic_max_mismatch", periodic_max_mismatch, "> 0");
   SAGITTA_CHECK_OPTION(min_run_samples >= 2, "min_run_samples", min_run_samples, ">= 2");
 }
 
@@ -165,76 +157,6 @@ std::vector<double> PredictPad(const std::vector<double>& head, int pad, int ord
   return out;
 }
 
-// Stride period of a run, in (fractional) samples, or 0 when the run is not periodic enough or too
-// short (see PadMode::kPeriodic). The mismatch of lag L is the variance of x[i+L] - x[i] over the
-// overlap (a constant change per period, the walking progression, costs nothing), divided by
-// twice the variance of the linearly detrended run: 0 for an exactly periodic run, about 1 for
-// white noise.
-double EstimatePeriodSamples(const std::vector<double>& v, double fs, const ButterworthOptions& o) {
-  const int n = static_cast<int>(v.size());
-  double sk = 0, sv = 0, skk = 0, skv = 0;
-  for (int k = 0; k < n; ++k) {
-    sk += k;
-    sv += v[k];
-    skk += static_cast<double>(k) * k;
-    skv += k * v[k];
-  }
-  const double slope = (n * skv - sk * sv) / (n * skk - sk * sk);
-  const double icpt = (sv - slope * sk) / n;
-  double var_d = 0.0;
-  for (int k = 0; k < n; ++k) var_d += std::pow(v[k] - icpt - slope * k, 2) / n;
-  const int lmin = std::max(2, static_cast<int>(std::ceil(o.period_min_s * fs)));
-  const int lmax = std::min(static_cast<int>(std::floor(o.period_max_s * fs)),
-                            static_cast<int>(std::floor(n / o.periodic_min_periods)));
-  if (!(var_d > 0.0) || lmax < lmin) return 0.0;
-  std::vector<double> mis(lmax + 2, std::numeric_limits<double>::infinity());
-  for (int lag = std::max(1, lmin - 1); lag <= std::min(lmax + 1, n - 2); ++lag) {
-    double m = 0.0, q = 0.0;
-    const int cnt = n - lag;
-    for (int i = 0; i < cnt; ++i) {
-      const double d = v[i + lag] - v[i];
-      m += d;
-      q += d * d;
-    }
-    m /= cnt;
-    mis[lag] = std::max(0.0, q / cnt - m * m) / (2.0 * var_d);
-  }
-  int best = lmin;
-  for (int lag = lmin; lag <= lmax; ++lag) {
-    if (mis[lag] < mis[best]) best = lag;
-  }
-  if (!(mis[best] <= o.periodic_max_mismatch)) return 0.0;
-  double period = best;
-  const double a = mis[best - 1], b = mis[best], c = mis[best + 1];
-  if (std::isfinite(a) && std::isfinite(c) && a + c - 2.0 * b > 0.0) {
-    period += std::clamp(0.5 * (a - c) / (a + c - 2.0 * b), -0.5, 0.5);
-  }
-  return period;
-}
-
-// `pad` samples continuing `head` backward in time by one period (head[0] is the end sample,
-// head[1] the one next to it inward...), in time order: x(-k) = x(L - k) + offset, recursively
-// for k > L; fractional indices from a not-a-knot spline of the run.
-std::vector<double> PeriodicPad(const std::vector<double>& head, int pad, double period, int fit) {
-  const int n = static_cast<int>(head.size());
-  std::vector<double> idx(n);
-  for (int k = 0; k < n; ++k) idx[k] = k;
-  const CubicSpline s(idx, head);
-  const int m = std::clamp(std::min(fit, static_cast<int>(std::floor(n - 1 - period)) + 1), 1, n);
-  double offset = 0.0;
-  for (int i = 0; i < m; ++i) offset += (head[i] - s.Value(i + period)) / m;
-  std::vector<double> out(pad);
-  for (int k = 1; k <= pad; ++k) {
-    double at = -k, add = 0.0;
-    while (at < 0.0) {
-      at += period;
-      add += offset;
-    }
-    out[pad - k] = s.Value(std::min(at, n - 1.0)) + add;
-  }
-  return out;
-}
-
 // The extension before v[0]: pad values for k = P..1 (in time order). `head` holds the samples
 // starting at the end and running inward.
 std::vector<double> EndPad(const std::vector<double>& head, int pad, PadMode mode, int fit, int order) {
@@ -251,12 +173,12 @@ std::vector<double> EndPad(const std::vector<double>& head, int pad, PadMode mod
 }
 
 std::vector<double> FilterRun(const std::vector<double>& run, const BiquadCoefficients& c,
-                              const ButterworthOptions& o, double fs, double* period_used) {
+                              const ButterworthOptions& o, double fs) {
   const int n = static_cast<int>(run.size());
   int pad = o.pad_samples > 0 ? o.pad_samples
                               : std::max(9, static_cast<int>(std::lround(3.0 * fs / o.cutoff_hz)));
   if (o.pad == PadMode::kNone) pad = 0;
-  if (o.pad != PadMode::kPredict && o.pad != PadMode::kPeriodic) pad = std::min(pad, n - 1);
+  if (o.pad != PadMode::kPredict) pad = std::min(pad, n - 1);
   int fit = o.end_fit_samples > 0 ? o.end_fit_samples
                                   : std::max(5, static_cast<int>(std::lround(0.5 * fs / o.cutoff_hz)));
   fit = std::min(fit, n);
@@ -264,20 +186,9 @@ std::vector<double> FilterRun(const std::vector<double>& run, const BiquadCoeffi
   std::vector<double> ext;
   ext.reserve(n + 2 * pad);
   if (pad > 0) {
-    PadMode mode = o.pad;
-    double period = 0.0;
-    if (mode == PadMode::kPeriodic) {
-      period = EstimatePeriodSamples(run, fs, o);
-      if (period <= 0.0) mode = PadMode::kPredict;  // too short or not periodic: prediction
-      *period_used = period;
-    }
-    auto end_pad = [&](const std::vector<double>& head) {
-      return mode == PadMode::kPeriodic ? PeriodicPad(head, pad, period, fit)
-                                        : EndPad(head, pad, mode, fit, o.prediction_order);
-    };
-    const std::vector<double> front = end_pad(run);
+    const std::vector<double> front = EndPad(run, pad, o.pad, fit, o.prediction_order);
     std::vector<double> rev(run.rbegin(), run.rend());
-    std::vector<double> back = end_pad(rev);
+    std::vector<double> back = EndPad(rev, pad, o.pad, fit, o.prediction_order);
     std::reverse(back.begin(), back.end());
     ext.insert(ext.end(), front.begin(), front.end());
     ext.insert(ext.end(), run.begin(), run.end());
@@ -307,12 +218,7 @@ std::vector<double> ButterworthFiltFilt(std::span<const double> x, double sample
       rep.dropped_samples += r.size();
     } else {
       const std::vector<double> run(x.begin() + r.begin, x.begin() + r.end);
-      double period = 0.0;
-      const std::vector<double> f = FilterRun(run, c, options, sample_rate_hz, &period);
-      if (period > 0.0) {
-        ++rep.periodic_runs;
-        rep.period_s = period / sample_rate_hz;
-      }
+      const std::vector<double> f = FilterRun(run, c, options, sample_rate_hz);
       std::copy(f.begin(), f.end(), out.begin() + r.begin);
       ++rep.runs;
     }

@@ -34,21 +34,11 @@ enum class PadMode {
   kNone,
   // Linear prediction: a straight line fitted to the run plus a Burg AR model (order
   // prediction_order) of the detrended run, extrapolated outward. Continues the quasi-periodic
-  // motion of gait past the ends (default: by far the best end accelerations on Winter's trial,
-  // see kinematics/winter_test.cpp and docs/kinematics.md).
+  // motion of gait past the ends. Default: judged on 520 ends that are not the trial's (windows
+  // of Winter's A.1 ending inside the trial, against A.2, kinematics/winter_test.cpp), its
+  // end-frame acceleration error is 4.7 m/s^2 RMS against 7.0 for kReflectOddQuadratic and 8.4
+  // for kReflectOdd (docs/kinematics.md, "End padding").
   kPredict,
-  // Stride-periodic extension: the run is continued by itself one period earlier / later,
-  // x[-k] = x(L - k) + o0 and x[n-1+k] = x(n-1-L+k) + o1, where the period L (fractional samples)
-  // is estimated from the run (the lag in [period_min_s, period_max_s] minimising the mean squared
-  // change x[i+L] - x[i] about its mean, normalised by twice the variance of the linearly
-  // detrended run; sub-sample by a parabola through the minimum; x(.) at fractional indices from
-  // a not-a-knot cubic spline), and o0, o1 anchor the copy to the end: the mean difference between
-  // the first (last) end_fit_samples samples and their copies one period away. So the walking
-  // progression in x and any level difference are carried over, and the filter sees the motion
-  // of the neighbouring stride beyond the end instead of an extrapolation. Falls back to kPredict
-  // when the run is shorter than periodic_min_periods periods of the shortest candidate, or when
-  // the best normalised mismatch exceeds periodic_max_mismatch (not periodic enough).
-  kPeriodic,
 };
 
 struct ButterworthOptions {
@@ -71,15 +61,10 @@ struct ButterworthOptions {
   // round(0.5 * sample_rate / cutoff), at least 5 (clamped to the run length).
   int end_fit_samples = 0;
   // AR order of kPredict (clamped to a third of the run length). 12 models the ~6 harmonics of
-  // a stride below 6 Hz; on Winter's trial orders 8-12 give the best end accelerations.
+  // a stride below 6 Hz; on the interior ends of Winter's trial orders 8-16 are equivalent (end
+  // accelerations within 1%), 4 is 7% and 2 is 24% worse; AIC / MDL / FPE order selection per
+  // coordinate was no better (docs/kinematics.md).
   int prediction_order = 12;
-  // kPeriodic: candidate periods, s (a walking stride is 0.8-2 s; a step half of that), the
-  // shortest run that is extended periodically, in periods of the chosen lag, and the largest
-  // normalised mismatch accepted (0 = exactly periodic, 1 = no better than white noise).
-  double period_min_s = 0.3;
-  double period_max_s = 2.5;
-  double periodic_min_periods = 1.3;
-  double periodic_max_mismatch = 0.1;
   // Valid runs (between NaN gaps) shorter than this are not filtered: returned as NaN and
   // counted in FilterReport::short_runs. At least 2.
   int min_run_samples = 4;
@@ -91,8 +76,6 @@ struct FilterReport {
   int runs = 0;               // valid runs filtered
   int short_runs = 0;         // runs shorter than min_run_samples, returned as NaN
   std::size_t dropped_samples = 0;  // samples of those short runs
-  int periodic_runs = 0;      // kPeriodic: runs extended periodically (the others fell back to kPredict)
-  double period_s = 0.0;      // kPeriodic: period of the last periodically extended run, s
 };
 
 // Coefficients of the single-pass 2nd-order section, y = b0 x + b1 x1 + b2 x2 - a1 y1 - a2 y2,

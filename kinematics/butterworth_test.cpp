@@ -70,6 +70,28 @@ TEST(Butterworth, QuarterCutoffPassesWithoutPhaseShift) {
   }
 }
 
+// double_pass_correction = false: the single pass is -3 dB at the given cut-off, so the double
+// pass is -6.02 dB there (|H|^2 = 1/2) and -3 dB at the corrected point, where the same tan()
+// pre-warping puts it: fs/pi atan(0.802 tan(pi fc/fs)) (4.86 Hz for Winter's 6 Hz at 69.95 Hz).
+TEST(Butterworth, UncorrectedDesignIsMinusSixDecibelsAtItsCutoff) {
+  for (const auto& [fc, fs] : {std::pair{6.0, 69.95}, {6.0, 100.0}, {4.0, 25.0}}) {
+    ButterworthOptions o;
+    o.cutoff_hz = fc;
+    o.double_pass_correction = false;
+    const std::vector<double> x = Sine(fc, fs, 60.0);
+    const auto [amp, phase] = FitSine(ButterworthFiltFilt(x, fs, o), fc, fs, x.size() / 4, 3 * x.size() / 4);
+    EXPECT_NEAR(20 * std::log10(amp), -6.0206, 0.1) << "fc=" << fc << " fs=" << fs;
+    EXPECT_NEAR(phase, 0.0, 1e-3);
+    const double f3 = fs / kPi * std::atan(DoublePassCorrection(2, 2) * std::tan(kPi * fc / fs));
+    const std::vector<double> x3 = Sine(f3, fs, 60.0);
+    const auto [amp3, ph3] = FitSine(ButterworthFiltFilt(x3, fs, o), f3, fs, x3.size() / 4, 3 * x3.size() / 4);
+    EXPECT_NEAR(20 * std::log10(amp3), -3.0103, 0.1) << "f3=" << f3;
+    if (fc == 6.0 && fs == 69.95) {
+      EXPECT_NEAR(f3, 4.86, 0.01);
+    }
+  }
+}
+
 TEST(Butterworth, CorrectionFactorIsWinters) { EXPECT_NEAR(DoublePassCorrection(2, 2), 0.802, 5e-4); }
 
 // A quadratic trend plus a slow sinusoid: the quadratic-reflection padding keeps value and

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -281,6 +283,116 @@ TEST_F(WinterTrial, GaitEventsFromKinematics) {
   EXPECT_NEAR(hs[1], 97, 2);
   EXPECT_NEAR(to[0], 70, 2);
   ASSERT_EQ(result_->cycles.size(), 1u);
+}
+
+// Winter's own filter, identified from his tables: Table A.2 is Table A.1 through a 2nd-order
+// Butterworth run forward and backward with a 6 Hz design cut-off per pass, WITHOUT the
+// double-pass correction (-3 dB of the double pass at 4.86 Hz), to A.2's print rounding (0.1 mm,
+// i.e. 0.03 mm RMS) away from the ends. With the correction (-3 dB at 6 Hz) the accelerations are
+// 0.5-1.1 m/s^2 RMS off. Frames 16-91 (A.2's ends saw data beyond the trial; ours do not).
+struct A2Marker {
+  const char* a1;
+  const char* a2;
+};
+constexpr A2Marker kA2Markers[] = {{"hip", "hip_greater_trochanter"}, {"knee", "knee_lat_femoral_epicondyle"},
+                                   {"ankle", "ankle_lat_malleolus"}, {"ribcage", "ribcage"},
+                                   {"heel", "heel"}, {"fibula", "fibula_head"}};
+constexpr double kWinterRateHz = 105 / 1.501;
+
+std::vector<double> RawMetres(const TimeSeries& a1, const std::string& column) {
+  std::vector<double> v = a1.Column(column);
+  for (double& x : v) x /= 100.0;
+  return v;
+}
+
+TEST(WinterTrialFilter, WintersDesignReproducesTableA2) {
+  const TimeSeries a1 = Table("winter_A1_raw_coordinates_cm.flat.csv");
+  const TimeSeries a2 = Table("winter_A2_filtered_marker_kinematics.flat.csv");
+  const double fs = kWinterRateHz;
+  for (const A2Marker& m : kA2Markers) {
+    for (const std::string c : {"x", "y"}) {
+      const std::vector<double> raw = RawMetres(a1, std::string(m.a1) + "_" + c + "_cm");
+      const std::vector<double> ref = a2.Column(std::string(m.a2) + "_" + c + "_m");
+      const std::vector<double> refa = a2.Column(std::string(m.a2) + "_a" + c + "_mps2");
+      double rms_pos[2], rms_acc[2];
+      for (int corrected = 0; corrected < 2; ++corrected) {
+        ButterworthOptions o;
+        o.cutoff_hz = 6.0;
+        o.double_pass_correction = corrected == 1;
+        const std::vector<double> f = ButterworthFiltFilt(raw, fs, o);
+        std::vector<double> acc(f.size(), NAN);
+        for (std::size_t i = 1; i + 1 < f.size(); ++i) acc[i] = (f[i + 1] - 2 * f[i] + f[i - 1]) * fs * fs;
+        rms_pos[corrected] = Rms(f, ref, 15, 91);
+        rms_acc[corrected] = Rms(acc, refa, 15, 91);
+      }
+      std::printf("  %-8s %s: 6 Hz per pass (uncorrected) %.3f mm %.3f m/s^2 | -3 dB at 6 Hz %.3f mm %.3f m/s^2\n",
+                  m.a1, c.c_str(), 1000 * rms_pos[0], rms_acc[0], 1000 * rms_pos[1], rms_acc[1]);
+      EXPECT_LT(rms_pos[0], 0.25e-3) << m.a1 << " " << c;
+      EXPECT_LT(rms_acc[0], 0.15) << m.a1 << " " << c;
+      EXPECT_GT(rms_acc[1], 0.4) << m.a1 << " " << c;
+    }
+  }
+}
+
+// The end padding judged on ends that are NOT the trial's: windows of A.1 of 75-100 frames that
+// start at frame 1 and end inside the trial, or end at frame 106 and start inside it (2 x 26
+// windows x 5 markers x 2 coordinates = 520 ends), filtered with Winter's design, differentiated
+// by the pipeline's not-a-knot spline; error against A.2's accelerations (interior-quality
+// there) at the window's 3 end frames. The trial's own ends are not used, so this chooses the
+// padding without tuning to the Winter validation (dynamics/winter_pipeline_test.cpp).
+TEST(WinterTrialFilter, PredictionPaddingBeatsReflectionOnInteriorEnds) {
+  const TimeSeries a1 = Table("winter_A1_raw_coordinates_cm.flat.csv");
+  const TimeSeries a2 = Table("winter_A2_filtered_marker_kinematics.flat.csv");
+  const double fs = kWinterRateHz;
+  struct Candidate {
+    std::string name;
+    PadMode mode;
+    int order;
+    double end_frame_rms = 0, three_frame_rms = 0;
+  };
+  std::vector<Candidate> cands = {{"odd reflection", PadMode::kReflectOdd, 12},
+                                  {"quadratic reflection", PadMode::kReflectOddQuadratic, 12}};
+  for (int order : {2, 4, 8, 12, 16, 24}) cands.push_back({"prediction, order " + std::to_string(order), PadMode::kPredict, order});
+  for (Candidate& cand : cands) {
+    double s1 = 0, s3 = 0;
+    int n1 = 0, n3 = 0;
+    for (int len = 75; len <= 100; ++len) {
+      for (int side = 0; side < 2; ++side) {
+        const int s0 = side == 0 ? 0 : 106 - len;
+        for (const A2Marker& m : kA2Markers) {
+          if (std::string(m.a1) == "fibula") continue;
+          for (const std::string c : {"x", "y"}) {
+            const std::vector<double> raw = RawMetres(a1, std::string(m.a1) + "_" + c + "_cm");
+            const std::vector<double> refa = a2.Column(std::string(m.a2) + "_a" + c + "_mps2");
+            const std::vector<double> w(raw.begin() + s0, raw.begin() + s0 + len);
+            std::vector<double> t(len);
+            for (int i = 0; i < len; ++i) t[i] = i / fs;
+            ButterworthOptions o;
+            o.cutoff_hz = 6.0;
+            o.double_pass_correction = false;
+            o.pad = cand.mode;
+            o.prediction_order = cand.order;
+            const CubicSpline sp(t, ButterworthFiltFilt(w, fs, o));
+            for (int k = 0; k < 3; ++k) {
+              const int i = side == 0 ? len - 1 - k : k;  // the window's end inside the trial
+              const double e = sp.SecondDerivative(t[i]) - refa[s0 + i];
+              s3 += e * e, ++n3;
+              if (k == 0) s1 += e * e, ++n1;
+            }
+          }
+        }
+      }
+    }
+    cand.end_frame_rms = std::sqrt(s1 / n1);
+    cand.three_frame_rms = std::sqrt(s3 / n3);
+    std::printf("  %-24s end frame %.2f m/s^2, last 3 frames %.2f m/s^2 RMS (%d ends)\n", cand.name.c_str(),
+                cand.end_frame_rms, cand.three_frame_rms, n1);
+  }
+  const double odd = cands[0].end_frame_rms, quad = cands[1].end_frame_rms;
+  const double predict12 = cands[5].end_frame_rms, predict2 = cands[2].end_frame_rms;
+  EXPECT_LT(predict12, 0.8 * quad);
+  EXPECT_LT(predict12, 0.7 * odd);
+  EXPECT_LT(predict12, 0.9 * predict2);  // order 2 (one resonance) is too few for gait
 }
 
 }  // namespace
