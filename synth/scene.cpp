@@ -216,6 +216,8 @@ void SceneRenderer::AddNoise(cv::Mat& img, std::uint64_t stream) const {
 FrameTruth SceneRenderer::Render(const Walk& walk, double t, int frame_index, cv::Mat& out) const {
   background_.copyTo(out);
   const BodyPose pose = walk.PoseAt(t);
+  // The near limbs' outlines follow the skin markers (the soft tissue they sit on moves with
+  // them); the far leg is drawn on its skeleton (it has no markers).
   const auto& L = pose.landmark;
   auto lm = [&](Landmark l) { return L[LandmarkIndex(l)]; };
   const double far = 0.72;  // far side in shadow

@@ -176,19 +176,25 @@ SynthSummary SynthesizeDataset(const SynthOptions& options, const fs::path& out_
     summary.clip_bytes = fs::file_size(out_dir / "clip.mp4");
 
     TimeSeries px(times, frame_numbers), m(times, frame_numbers), angles(times, frame_numbers);
+    TimeSeries bone_m(times, frame_numbers), bone_angles(times, frame_numbers);
     std::array<std::vector<bool>, kNumLandmarks> hidden, arm_hidden;
-    std::vector<TruthAngles> ang(n);
-    std::array<std::vector<double>, kNumLandmarks> mx, my;
+    std::vector<TruthAngles> ang(n), bone_ang(n);
+    std::array<std::vector<double>, kNumLandmarks> mx, my, bx, by;
     for (int f = 0; f < n; ++f) {
-      std::array<cv::Point2d, kNumLandmarks> walking;
+      std::array<cv::Point2d, kNumLandmarks> walking, walking_bone;
       for (const auto l : kAllLandmarks) {
         const int i = LandmarkIndex(l);
         const cv::Point3d p = walk.Landmark(l, times[f]);
         mx[i].push_back(p.x);
         my[i].push_back(p.y);
         walking[i] = {walk.Mirror() * p.x, p.y};
+        const cv::Point3d b = walk.BoneLandmark(l, times[f]);
+        bx[i].push_back(b.x);
+        by[i].push_back(b.y);
+        walking_bone[i] = {walk.Mirror() * b.x, b.y};
       }
       ang[f] = AnglesFromWalkingFrame(walking);
+      bone_ang[f] = AnglesFromWalkingFrame(walking_bone);
     }
     for (const auto l : kAllLandmarks) {
       const int i = LandmarkIndex(l);
@@ -211,24 +217,32 @@ SynthSummary SynthesizeDataset(const SynthOptions& options, const fs::path& out_
       px.AddColumn(name + "_covered", cov);
       m.AddColumn(LandmarkColumnX(l, "m"), mx[i]);
       m.AddColumn(LandmarkColumnY(l, "m"), my[i]);
+      bone_m.AddColumn(LandmarkColumnX(l, "m"), bx[i]);
+      bone_m.AddColumn(LandmarkColumnY(l, "m"), by[i]);
     }
-    auto angle_column = [&](const char* name, double TruthAngles::*field) {
-      std::vector<double> v(n);
-      for (int f = 0; f < n; ++f) v[f] = ang[f].*field;
-      angles.AddColumn(name, v);
+    auto angle_columns = [&](const std::vector<TruthAngles>& src, TimeSeries& dst) {
+      auto column = [&](const char* name, double TruthAngles::*field) {
+        std::vector<double> v(n);
+        for (int f = 0; f < n; ++f) v[f] = src[f].*field;
+        dst.AddColumn(name, v);
+      };
+      column("hip_flexion_deg", &TruthAngles::hip_flexion_deg);
+      column("knee_flexion_deg", &TruthAngles::knee_flexion_deg);
+      column("ankle_dorsiflexion_deg", &TruthAngles::ankle_dorsiflexion_deg);
+      column("hat_angle_deg", &TruthAngles::hat_deg);
+      column("thigh_angle_deg", &TruthAngles::thigh_deg);
+      column("leg_angle_deg", &TruthAngles::leg_deg);
+      column("foot_angle_deg", &TruthAngles::foot_deg);
     };
-    angle_column("hip_flexion_deg", &TruthAngles::hip_flexion_deg);
-    angle_column("knee_flexion_deg", &TruthAngles::knee_flexion_deg);
-    angle_column("ankle_dorsiflexion_deg", &TruthAngles::ankle_dorsiflexion_deg);
-    angle_column("hat_angle_deg", &TruthAngles::hat_deg);
-    angle_column("thigh_angle_deg", &TruthAngles::thigh_deg);
-    angle_column("leg_angle_deg", &TruthAngles::leg_deg);
-    angle_column("foot_angle_deg", &TruthAngles::foot_deg);
+    angle_columns(ang, angles);
+    angle_columns(bone_ang, bone_angles);
     CsvWriteOptions precise;
     precise.significant_digits = 12;
     WriteTimeSeriesCsv(track(out_dir / "truth_px.csv"), px, precise);
     WriteTimeSeriesCsv(track(out_dir / "truth_m.csv"), m, precise);
     WriteTimeSeriesCsv(track(out_dir / "truth_angles.csv"), angles, precise);
+    WriteTimeSeriesCsv(track(out_dir / "truth_bone_m.csv"), bone_m, precise);
+    WriteTimeSeriesCsv(track(out_dir / "truth_bone_angles.csv"), bone_angles, precise);
 
     // --- forces, subject, camera --------------------------------------------------------------
     ForcesOptions fo;
@@ -303,15 +317,38 @@ SynthSummary SynthesizeDataset(const SynthOptions& options, const fs::path& out_
     j["fps"] = options.fps;
     j["first_frame"] = 0;
     j["frame_time"] = "time_s = frame / fps";
+    const SkeletonGeometry& sk = walk.skeleton();
+    nlohmann::json artefact = nlohmann::json::object();
+    const char* drivers[] = {"hip_flexion", "knee_flexion", "ankle_dorsiflexion"};
+    for (const auto l : kAllLandmarks) {
+      const SkinArtefact& a = SkinArtefactTable()[LandmarkIndex(l)];
+      const double sc = walk.options().skin_artefact_scale;
+      artefact[std::string(LandmarkName(l))] = {{"segment", a.segment},
+                                                {"driver", drivers[static_cast<int>(a.driver)]},
+                                                {"axial_peak_m", sc * a.axial_m},
+                                                {"normal_peak_m", sc * a.normal_m}};
+    }
+    j["skeleton"] = {{"model", "rigid chain from the hip (trochanter = Winter's hip marker), segment angles of "
+                               "Winter's marker lines, constant lengths = stride medians of the marker distances, "
+                               "rigid foot triangle"},
+                     {"hat_m", sk.hat_m}, {"thigh_m", sk.thigh_m}, {"leg_m", sk.leg_m},
+                     {"heel_m", sk.heel_m}, {"metatarsal_m", sk.metatarsal_m},
+                     {"foot_angle_rad", sk.foot_angle_rad},
+                     {"files", {"truth_bone_m.csv", "truth_bone_angles.csv"}}};
+    j["skin_artefact"] = {{"model", "marker = bone + d * (axial * u + normal * n); d = normalised deviation of the "
+                                    "driving joint angle from its stride mean (peak |d| = 1, zero mean); u = segment "
+                                    "axis, n = u rotated +90 deg (walking frame)"},
+                          {"markers", artefact}};
     j["motion"] = {{"source", "Winter (2009) Appendix A, Table A.1 raw markers (testdata/winter)"},
                    {"model", "Fourier series per coordinate over the toe-off to toe-off stride (frames 1..70), "
-                             "least squares over all 106 frames at tau mod T, shared forward speed"},
+                             "least squares over all 106 frames at tau mod T, shared forward speed; its marker "
+                             "lines drive a rigid skeleton (see skeleton), skin markers = bone + skin_artefact"},
                    {"harmonics", GaitModelOptions{}.harmonics},
                    {"stride_period_s", model.period_s()},
                    {"speed_mps", model.speed_mps()},
                    {"stride_length_m", model.period_s() * model.speed_mps()},
                    {"model_time_at_frame0_s", walk.Tau(0.0)},
-                   {"far_leg", "near leg half a stride earlier, advanced half a stride length; z = -0.18 m, no markers"},
+                   {"far_leg", "near-leg skeleton half a stride earlier, advanced half a stride length; z = -0.18 m, no markers"},
                    {"landmarks", {{"shoulder", "on the hip->ribcage line (see shoulder)"}, {"trochanter", "hip"},
                                   {"condyle", "knee"}, {"malleolus", "ankle"}, {"heel", "heel"},
                                   {"metatarsal", "met5"}}}};

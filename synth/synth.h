@@ -77,7 +77,8 @@ class SynthScene {
 };
 
 // Renders the whole dataset into `out_dir` (created if needed): clip.mp4, truth_px.csv,
-// truth_m.csv, truth_angles.csv, forces.csv, subject.yml, camera_truth.yml, calib/views/view_NN.png,
+// truth_m.csv, truth_angles.csv, truth_bone_m.csv, truth_bone_angles.csv, forces.csv, subject.yml,
+// camera_truth.yml, calib/views/view_NN.png,
 // calib/plane.png, calib/plane.yml, synth.json (docs/formats.md). Every file is written
 // atomically and synth.json last: a directory holding synth.json is a complete dataset. On
 // failure the files written so far are removed. Throws InputError for bad options.

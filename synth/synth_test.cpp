@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <iostream>
 #include <string>
+#include <tuple>
 
 #include <gtest/gtest.h>
 #include <opencv2/calib3d.hpp>
@@ -45,7 +46,8 @@ class Dataset_ : public ::testing::TestWithParam<std::string> {
 };
 
 TEST_P(Dataset_, HasEveryFileOfTheContract) {
-  for (const char* f : {"clip.mp4", "truth_px.csv", "truth_m.csv", "truth_angles.csv", "forces.csv", "subject.yml",
+  for (const char* f : {"clip.mp4", "truth_px.csv", "truth_m.csv", "truth_angles.csv", "truth_bone_m.csv",
+                        "truth_bone_angles.csv", "forces.csv", "subject.yml",
                         "camera_truth.yml", "calib/plane.png", "calib/plane.yml", "synth.json"}) {
     EXPECT_TRUE(fs::is_regular_file(dir() / f)) << f;
   }
@@ -155,8 +157,11 @@ TEST_P(Dataset_, OcclusionIntervalsMatchTheVisibilityColumn) {
   }
 }
 
-TEST_P(Dataset_, AnglesReproduceWintersTrial) {
-  const TimeSeries a = Read(dir() / "truth_angles.csv");
+class AnglesOf : public ::testing::TestWithParam<std::tuple<std::string, std::string>> {};
+
+// Both the skin-marker angles (truth_angles.csv) and the skeleton's (truth_bone_angles.csv).
+TEST_P(AnglesOf, ReproduceWintersTrial) {
+  const TimeSeries a = Read(Dataset(std::get<0>(GetParam())) / std::get<1>(GetParam()));
   const auto [klo, khi] = std::minmax_element(a.Column("knee_flexion_deg").begin(), a.Column("knee_flexion_deg").end());
   const auto [hlo, hhi] = std::minmax_element(a.Column("hip_flexion_deg").begin(), a.Column("hip_flexion_deg").end());
   // Second method: the same definitions (conventions.md) applied to Winter's raw Table A.1.
@@ -197,32 +202,68 @@ TEST_P(Dataset_, AnglesReproduceWintersTrial) {
   }
 }
 
-TEST_P(Dataset_, SegmentLengthsVaryLikeSkinMarkersAroundWintersMedians) {
+INSTANTIATE_TEST_SUITE_P(Fixture, AnglesOf,
+                         ::testing::Combine(::testing::Values(SAGITTA_SYNTH_FIXTURE),
+                                            ::testing::Values("truth_angles.csv", "truth_bone_angles.csv")));
+
+// The skeleton is rigid at Winter's median lengths; the skin markers are the bones plus the
+// documented artefact (synth.json skin_artefact): bounded by its peak, present, about zero mean.
+TEST_P(Dataset_, BonesAreRigidAndSkinMarkersCarryTheDocumentedArtefact) {
   const LandmarkTable m = ReadLandmarkCsv(dir() / "truth_m.csv");
-  auto length = [&](Landmark a, Landmark b) {
+  const LandmarkTable b = ReadLandmarkCsv(dir() / "truth_bone_m.csv");
+  ASSERT_EQ(m.rows(), b.rows());
+  auto length = [](const LandmarkTable& t, Landmark p, Landmark q) {
     std::vector<double> v;
-    for (std::size_t r = 0; r < m.rows(); ++r) {
-      v.push_back(std::hypot(m.x[LandmarkIndex(a)][r] - m.x[LandmarkIndex(b)][r],
-                             m.y[LandmarkIndex(a)][r] - m.y[LandmarkIndex(b)][r]));
+    for (std::size_t r = 0; r < t.rows(); ++r) {
+      v.push_back(std::hypot(t.x[LandmarkIndex(p)][r] - t.x[LandmarkIndex(q)][r],
+                             t.y[LandmarkIndex(p)][r] - t.y[LandmarkIndex(q)][r]));
     }
     return v;
   };
-  const auto thigh = length(Landmark::kTrochanter, Landmark::kCondyle);
-  const auto leg = length(Landmark::kCondyle, Landmark::kMalleolus);
-  const auto trunk = length(Landmark::kTrochanter, Landmark::kShoulder);
-  EXPECT_NEAR(Median(thigh), 0.314, 0.005);
-  EXPECT_NEAR(Median(leg), 0.421, 0.005);
-  // Skin-marker length changes as in Winter's filtered Table A.2 (ranges over the trial:
-  // hip-knee 8.0 mm, knee-ankle 35.4 mm; see gait_model_test), within a factor 1.5.
-  auto range = [](const std::vector<double>& v) {
-    const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
-    return *hi - *lo;
-  };
-  EXPECT_GT(range(thigh), 0.0080 / 1.5);
-  EXPECT_LT(range(thigh), 0.0080 * 1.5);
-  EXPECT_GT(range(leg), 0.0354 / 1.5);
-  EXPECT_LT(range(leg), 0.0354 * 1.5);
-  for (double t : trunk) EXPECT_NEAR(t, 0.48, 1e-9);
+  const auto j = ReadJsonFile(dir() / "synth.json");
+  const std::vector<std::tuple<Landmark, Landmark, const char*>> segments = {
+      {Landmark::kTrochanter, Landmark::kShoulder, "hat_m"},
+      {Landmark::kTrochanter, Landmark::kCondyle, "thigh_m"},
+      {Landmark::kCondyle, Landmark::kMalleolus, "leg_m"},
+      {Landmark::kMalleolus, Landmark::kHeel, "heel_m"},
+      {Landmark::kMalleolus, Landmark::kMetatarsal, "metatarsal_m"},
+      {Landmark::kHeel, Landmark::kMetatarsal, nullptr}};
+  for (const auto& [p, q, key] : segments) {
+    const auto bone = length(b, p, q);
+    for (double v : bone) {
+      ASSERT_NEAR(v, bone.front(), 1e-9) << LandmarkName(p) << "-" << LandmarkName(q);
+    }
+    if (key != nullptr) {
+      EXPECT_NEAR(bone.front(), j["skeleton"][key].get<double>(), 1e-9) << key;
+    }
+    // The skin markers' median distances stay within 1 mm of the bone lengths (the artefact is
+    // about zero mean).
+    const auto skin = length(m, p, q);
+    EXPECT_NEAR(Median(skin), bone.front(), 0.001) << LandmarkName(p) << "-" << LandmarkName(q);
+  }
+  // Winter's medians (testdata/winter README: thigh 0.314 m, leg 0.421 m).
+  EXPECT_NEAR(j["skeleton"]["thigh_m"].get<double>(), 0.314, 0.002);
+  EXPECT_NEAR(j["skeleton"]["leg_m"].get<double>(), 0.421, 0.002);
+  EXPECT_DOUBLE_EQ(j["skeleton"]["hat_m"].get<double>(), 0.48);
+  // Artefact = skin - bone: never beyond its documented peak, reaching at least half of it, and
+  // its clip mean (4 s, ~4 strides, not a whole number) within a third of the peak.
+  for (Landmark l : kAllLandmarks) {
+    const auto& a = j["skin_artefact"]["markers"][std::string(LandmarkName(l))];
+    const double peak = std::hypot(a["axial_peak_m"].get<double>(), a["normal_peak_m"].get<double>());
+    double max_d = 0.0, mx = 0.0, my = 0.0;
+    const int i = LandmarkIndex(l);
+    for (std::size_t r = 0; r < m.rows(); ++r) {
+      const double dx = m.x[i][r] - b.x[i][r], dy = m.y[i][r] - b.y[i][r];
+      max_d = std::max(max_d, std::hypot(dx, dy));
+      mx += dx / m.rows();
+      my += dy / m.rows();
+    }
+    std::cout << LandmarkName(l) << ": artefact max " << 1e3 * max_d << " mm (peak " << 1e3 * peak
+              << "), clip mean " << 1e3 * std::hypot(mx, my) << " mm\n";
+    EXPECT_LE(max_d, peak * (1.0 + 1e-5)) << LandmarkName(l);
+    EXPECT_GE(max_d, 0.5 * peak) << LandmarkName(l);
+    EXPECT_LE(std::hypot(mx, my), peak / 3.0) << LandmarkName(l);
+  }
 }
 
 TEST_P(Dataset_, ForcesAreOneNearFootStanceOfWinter) {

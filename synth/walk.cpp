@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <string_view>
+#include <vector>
 
 #include "core/error.h"
 
@@ -27,7 +29,42 @@ double Angle(const Eigen::Vector2d& from, const Eigen::Vector2d& to) {
   return std::atan2(d.y(), d.x());
 }
 
+Eigen::Vector2d Unit(double a) { return {std::cos(a), std::sin(a)}; }
+
+double SignedAngle(const Eigen::Vector2d& u, const Eigen::Vector2d& v) {
+  return std::atan2(u.x() * v.y() - u.y() * v.x(), u.dot(v));
+}
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// Samples per stride for the skeleton's medians and the artefact drivers' statistics (5 per
+// Winter frame).
+constexpr int kStrideSamples = 345;
+
 }  // namespace
+
+double SkeletonAngles::ankle_dorsiflexion() const { return foot - leg + 0.5 * std::numbers::pi; }
+
+const std::array<SkinArtefact, kNumLandmarks>& SkinArtefactTable() {
+  // Peak displacements (m) in the segment frame, driven by the joint the soft tissue spans.
+  // Direction and driver follow the soft-tissue-artefact literature (Cappozzo et al. 1996, Clin
+  // Biomech 11:90; Leardini et al. 2005, Gait Posture 21:212: thigh markers move most, with knee
+  // and hip flexion; shank and foot markers least), amplitudes scaled down to a few mm (real thigh
+  // artefacts reach 10-30 mm) so the rigid-model bars of issue 5 stay meaningful.
+  static const std::array<SkinArtefact, kNumLandmarks> table = {{
+      {"hat", ArtefactDriver::kHipFlexion, 0.0, 0.002},           // shoulder
+      {"thigh", ArtefactDriver::kHipFlexion, 0.003, 0.002},       // trochanter
+      {"thigh", ArtefactDriver::kKneeFlexion, 0.004, 0.002},      // condyle (lateral epicondyle)
+      {"leg", ArtefactDriver::kAnkleDorsiflexion, 0.0015, 0.0015},  // malleolus
+      {"foot", ArtefactDriver::kAnkleDorsiflexion, 0.0015, 0.001},  // heel
+      {"foot", ArtefactDriver::kAnkleDorsiflexion, -0.001, 0.0015},  // metatarsal
+  }};
+  return table;
+}
 
 void WalkOptions::Check() const {
   SAGITTA_CHECK_OPTION(duration_s > 0.0, "duration", duration_s, "> 0 s");
@@ -36,6 +73,8 @@ void WalkOptions::Check() const {
   SAGITTA_CHECK_OPTION(std::abs(phase_jitter_s) < 0.5, "phase_jitter_s", phase_jitter_s, "|.| < 0.5 s");
   SAGITTA_CHECK_OPTION(far_side_z_m < 0.0, "far_side_z_m", far_side_z_m, "< 0 (behind the walking plane)");
   SAGITTA_CHECK_OPTION(near_arm_z_m > 0.0, "near_arm_z_m", near_arm_z_m, "> 0 (in front)");
+  SAGITTA_CHECK_OPTION(skin_artefact_scale >= 0.0 && skin_artefact_scale <= 5.0, "skin_artefact_scale",
+                       skin_artefact_scale, "in [0, 5]");
 }
 
 Walk::Walk(const GaitModel& model, const WalkOptions& options) : model_(model), options_(options) {
@@ -51,6 +90,52 @@ Walk::Walk(const GaitModel& model, const WalkOptions& options) : model_(model), 
   plate_stride_ = static_cast<int>(std::lround((hc_target + phase_s_ - model_.heel_contact_s()) / T));
   plate_hc_s_ = model_.heel_contact_s() + plate_stride_ * T - phase_s_;
   x_ref_ = W(WinterMarker::kHip, Tau(0.5 * options_.duration_s)).x();
+
+  // The rigid skeleton: constant lengths and foot triangle = medians over one stride of Winter's
+  // marker distances / angles (the skin-marker length changes of the raw data are not kept).
+  {
+    std::vector<double> thigh, leg, heel, met, gamma, toe, toe_angle;
+    for (int i = 0; i < kStrideSamples; ++i) {
+      const double tau = T * i / kStrideSamples;
+      const Eigen::Vector2d hip = W(WinterMarker::kHip, tau), knee = W(WinterMarker::kKnee, tau);
+      const Eigen::Vector2d ankle = W(WinterMarker::kAnkle, tau), hl = W(WinterMarker::kHeel, tau);
+      const Eigen::Vector2d m5 = W(WinterMarker::kMet5, tau), tp = W(WinterMarker::kToe, tau);
+      thigh.push_back((hip - knee).norm());
+      leg.push_back((knee - ankle).norm());
+      heel.push_back((hl - ankle).norm());
+      met.push_back((m5 - ankle).norm());
+      gamma.push_back(SignedAngle(hl - ankle, m5 - ankle));
+      toe.push_back((tp - ankle).norm());
+      toe_angle.push_back(SignedAngle(hl - ankle, tp - ankle));
+    }
+    skeleton_.hat_m = options_.shoulder_from_trochanter_m;
+    skeleton_.thigh_m = Median(thigh);
+    skeleton_.leg_m = Median(leg);
+    skeleton_.heel_m = Median(heel);
+    skeleton_.metatarsal_m = Median(met);
+    skeleton_.foot_angle_rad = Median(gamma);
+    skeleton_.toe_m = Median(toe);
+    skeleton_.toe_angle_rad = Median(toe_angle);
+    // Artefact drivers: stride mean and peak deviation of each joint angle.
+    // (10x finer sampling, so the documented peak is the true one to ~1e-6 of it.)
+    std::array<std::vector<double>, 3> phi;
+    const int samples = 10 * kStrideSamples;
+    for (int i = 0; i < samples; ++i) {
+      const SkeletonAngles a = AnglesAt(T * i / samples);
+      phi[0].push_back(a.hip_flexion());
+      phi[1].push_back(a.knee_flexion());
+      phi[2].push_back(a.ankle_dorsiflexion());
+    }
+    for (int j = 0; j < 3; ++j) {
+      double mean = 0.0;
+      for (double v : phi[j]) mean += v;
+      mean /= samples;
+      double peak = 0.0;
+      for (double v : phi[j]) peak = std::max(peak, std::abs(v - mean));
+      driver_mean_[j] = mean;
+      driver_scale_[j] = peak > 0.0 ? 1.0 / peak : 0.0;
+    }
+  }
 
   // Arm swing: a sinusoid locked to the first harmonic of the near hip flexion, in anti-phase
   // (the near arm swings back while the near thigh swings forward).
@@ -90,37 +175,78 @@ double Walk::LabX(double x_walk_model) const {
   return options_.centre_x_m + Mirror() * (x_walk_model - x_ref_);
 }
 
-cv::Point3d Walk::Landmark(sagitta::Landmark l, double t) const {
-  const double tau = Tau(t);
-  switch (l) {
-    case sagitta::Landmark::kShoulder: {
-      const Eigen::Vector2d hip = W(WinterMarker::kHip, tau);
-      const Eigen::Vector2d rib = W(WinterMarker::kRibcage, tau);
-      return Lab(hip + options_.shoulder_from_trochanter_m * (rib - hip).normalized(), 0.0);
-    }
-    case sagitta::Landmark::kTrochanter: return Lab(W(WinterMarker::kHip, tau), 0.0);
-    case sagitta::Landmark::kCondyle: return Lab(W(WinterMarker::kKnee, tau), 0.0);
-    case sagitta::Landmark::kMalleolus: return Lab(W(WinterMarker::kAnkle, tau), 0.0);
-    case sagitta::Landmark::kHeel: return Lab(W(WinterMarker::kHeel, tau), 0.0);
-    case sagitta::Landmark::kMetatarsal: return Lab(W(WinterMarker::kMet5, tau), 0.0);
+SkeletonAngles Walk::AnglesAt(double tau) const {
+  // Winter's marker lines (docs/conventions.md axes); the shoulder lies on the hip -> rib-cage line.
+  SkeletonAngles a;
+  const Eigen::Vector2d hip = W(WinterMarker::kHip, tau), knee = W(WinterMarker::kKnee, tau);
+  const Eigen::Vector2d ankle = W(WinterMarker::kAnkle, tau);
+  a.hat = Angle(hip, W(WinterMarker::kRibcage, tau));
+  a.thigh = Angle(knee, hip);
+  a.leg = Angle(ankle, knee);
+  a.foot = Angle(W(WinterMarker::kHeel, tau), W(WinterMarker::kMet5, tau));
+  return a;
+}
+
+std::array<Eigen::Vector2d, kNumLandmarks + 1> Walk::BonePoints(double tau) const {
+  const SkeletonGeometry& g = skeleton_;
+  const SkeletonAngles a = AnglesAt(tau);
+  std::array<Eigen::Vector2d, kNumLandmarks + 1> p;
+  const Eigen::Vector2d hip = W(WinterMarker::kHip, tau);
+  p[0] = hip + g.hat_m * Unit(a.hat);
+  p[1] = hip;
+  p[2] = hip - g.thigh_m * Unit(a.thigh);
+  p[3] = p[2] - g.leg_m * Unit(a.leg);
+  // Rigid foot triangle: heel -> metatarsal along the foot angle (as kinematics/biomodel.h).
+  const double beta = std::atan2(g.metatarsal_m * std::sin(g.foot_angle_rad),
+                                 g.metatarsal_m * std::cos(g.foot_angle_rad) - g.heel_m);
+  const double th_heel = a.foot - beta;
+  p[4] = p[3] + g.heel_m * Unit(th_heel);
+  p[5] = p[3] + g.metatarsal_m * Unit(th_heel + g.foot_angle_rad);
+  p[6] = p[3] + g.toe_m * Unit(th_heel + g.toe_angle_rad);
+  return p;
+}
+
+std::array<Eigen::Vector2d, kNumLandmarks> Walk::SkinPoints(double tau) const {
+  const auto bone = BonePoints(tau);
+  const SkeletonAngles a = AnglesAt(tau);
+  const std::array<double, 3> phi = {a.hip_flexion(), a.knee_flexion(), a.ankle_dorsiflexion()};
+  std::array<Eigen::Vector2d, kNumLandmarks> p;
+  for (int k = 0; k < kNumLandmarks; ++k) {
+    const SkinArtefact& s = SkinArtefactTable()[k];
+    const std::string_view seg = s.segment;
+    const double th = seg == "hat" ? a.hat : seg == "thigh" ? a.thigh : seg == "leg" ? a.leg : a.foot;
+    const int j = static_cast<int>(s.driver);
+    const double d = options_.skin_artefact_scale * (phi[j] - driver_mean_[j]) * driver_scale_[j];
+    p[k] = bone[k] + d * (s.axial_m * Unit(th) + s.normal_m * Unit(th + 0.5 * std::numbers::pi));
   }
-  SAGITTA_CHECK(false, "unknown landmark");
-  return {};
+  return p;
+}
+
+cv::Point3d Walk::Landmark(sagitta::Landmark l, double t) const {
+  return Lab(SkinPoints(Tau(t))[LandmarkIndex(l)], 0.0);
+}
+
+cv::Point3d Walk::BoneLandmark(sagitta::Landmark l, double t) const {
+  return Lab(BonePoints(Tau(t))[LandmarkIndex(l)], 0.0);
 }
 
 BodyPose Walk::PoseAt(double t) const {
   const double tau = Tau(t);
   const double T = model_.period_s();
   BodyPose pose;
-  for (const auto l : kAllLandmarks) pose.landmark[LandmarkIndex(l)] = Landmark(l, t);
+  const auto skin = SkinPoints(tau);
+  const auto bone = BonePoints(tau);
+  for (int k = 0; k < kNumLandmarks; ++k) {
+    pose.landmark[k] = Lab(skin[k], 0.0);
+    pose.bone[k] = Lab(bone[k], 0.0);
+  }
   pose.rib = Lab(W(WinterMarker::kRibcage, tau), 0.0);
-  pose.toe = Lab(W(WinterMarker::kToe, tau), 0.0);
+  pose.toe = Lab(bone[kNumLandmarks], 0.0);
 
-  // Far leg: the near leg half a stride ago, carried forward by half a stride length.
+  // Far leg: the near leg's skeleton half a stride ago, carried forward by half a stride length.
   const Eigen::Vector2d half_stride(model_.speed_mps() * 0.5 * T, 0.0);
-  const std::array<WinterMarker, 6> leg = {WinterMarker::kHip, WinterMarker::kKnee, WinterMarker::kAnkle,
-                                           WinterMarker::kHeel, WinterMarker::kMet5, WinterMarker::kToe};
-  for (int i = 0; i < 6; ++i) pose.far_leg[i] = Lab(W(leg[i], tau - 0.5 * T) + half_stride, options_.far_side_z_m);
+  const auto far_bone = BonePoints(tau - 0.5 * T);
+  for (int i = 0; i < 6; ++i) pose.far_leg[i] = Lab(far_bone[i + 1] + half_stride, options_.far_side_z_m);
 
   // Arms in the walking frame: angles from the trunk's downward axis, forward positive.
   const Eigen::Vector2d hip = W(WinterMarker::kHip, tau);

@@ -1,6 +1,14 @@
 // The synthetic walk: Winter's periodic stride placed in the lab, in either direction, with the
 // far leg half a stride out of phase and a swinging arm; everything a frame renderer needs.
 //
+// Rigid skeleton + soft-tissue artefact (docs/synth.md, "Motion model"): the BONE landmarks are a
+// rigid chain with constant segment lengths (the medians of Winter's marker distances over the
+// stride) and a rigid foot triangle, driven by the segment angles of Winter's markers (GaitModel)
+// with the root (hip joint = trochanter) at Winter's hip marker. The SKIN markers (what is drawn
+// and what truth_m / truth_px hold) are the bone landmarks plus a small, smooth skin artefact,
+// linear in the driving joint angle's deviation from its stride mean (zero mean over a stride),
+// expressed in the segment's frame (axis, normal): SkinArtefact below.
+//
 // Time t (s) is clip time (0 at the first frame). Model time tau = t + phase_s (see GaitModel).
 // Lab frame (docs/conventions.md): x to the image's right, y up, walking plane z = 0.
 // Walking frame: x_walk = x_lab (left_to_right) or x_walk = -x_lab (right_to_left).
@@ -28,14 +36,50 @@ struct WalkOptions {
   double far_side_z_m = -0.18;    // far leg / far arm plane (behind the walking plane)
   double near_arm_z_m = 0.08;     // near arm plane (lateral of the trunk, toward the camera)
   double arm_swing_deg = 18.0;    // upper-arm swing amplitude about its mean
+  // Scale of the skin artefact (1 = the documented amplitudes of SkinArtefactTable(); 0 = markers
+  // exactly on the bone landmarks). In [0, 5].
+  double skin_artefact_scale = 1.0;
   void Check() const;
+};
+
+// Skin artefact of one marker: displacement = scale * d * (axial_m * u + normal_m * n), where
+// d = (phi - mean phi) / max |phi - mean phi| over the stride is the driving joint angle's
+// normalised deviation (in [-1, 1], zero mean), u the unit axis of the segment the marker sits on
+// (walking frame, the segment axes of docs/conventions.md) and n = u rotated +90 deg.
+enum class ArtefactDriver { kHipFlexion, kKneeFlexion, kAnkleDorsiflexion };
+struct SkinArtefact {
+  const char* segment;     // hat, thigh, leg, foot
+  ArtefactDriver driver;
+  double axial_m, normal_m;  // peak displacement along u and n, metres
+};
+// Per landmark (shoulder .. metatarsal order).
+const std::array<SkinArtefact, kNumLandmarks>& SkinArtefactTable();
+
+// The rigid skeleton's constants (walking frame, metres / radians).
+struct SkeletonGeometry {
+  double hat_m = 0.0;        // trochanter -> shoulder (= shoulder_from_trochanter_m)
+  double thigh_m = 0.0;      // trochanter -> condyle
+  double leg_m = 0.0;        // condyle -> malleolus
+  double heel_m = 0.0;       // malleolus -> heel
+  double metatarsal_m = 0.0; // malleolus -> metatarsal
+  double foot_angle_rad = 0.0;  // signed angle from malleolus->heel to malleolus->metatarsal
+  double toe_m = 0.0, toe_angle_rad = 0.0;  // toe (outline only): same, malleolus->toe
+};
+
+// Bone-side angles of one instant (walking frame, radians, counter-clockwise from +x).
+struct SkeletonAngles {
+  double hat = 0.0, thigh = 0.0, leg = 0.0, foot = 0.0;
+  double hip_flexion() const { return thigh - hat; }
+  double knee_flexion() const { return thigh - leg; }
+  double ankle_dorsiflexion() const;  // foot - leg + 90 deg
 };
 
 // A body pose in the lab frame (m). Near-side markers are in z = 0.
 struct BodyPose {
-  std::array<cv::Point3d, kNumLandmarks> landmark;  // shoulder .. metatarsal (near side)
+  std::array<cv::Point3d, kNumLandmarks> landmark;  // skin markers shoulder .. metatarsal (near)
+  std::array<cv::Point3d, kNumLandmarks> bone;      // bone landmarks (rigid skeleton)
   cv::Point3d rib, toe;                             // near side extras (trunk, foot outline)
-  // Far leg: trochanter, condyle, malleolus, heel, metatarsal, toe (z = far_side_z_m).
+  // Far leg (bone): trochanter, condyle, malleolus, heel, metatarsal, toe (z = far_side_z_m).
   std::array<cv::Point3d, 6> far_leg;
   // Arms: shoulder joint, elbow, wrist, fingertip.
   std::array<cv::Point3d, 4> near_arm, far_arm;
@@ -51,8 +95,13 @@ class Walk {
   // Model time at clip time t.
   double Tau(double t) const { return t + phase_s_; }
   BodyPose PoseAt(double t) const;
-  // Near-side landmark in the lab frame at clip time t (z = 0).
+  // Near-side skin marker in the lab frame at clip time t (z = 0).
   cv::Point3d Landmark(sagitta::Landmark l, double t) const;
+  // Near-side bone landmark (rigid skeleton) in the lab frame at clip time t (z = 0).
+  cv::Point3d BoneLandmark(sagitta::Landmark l, double t) const;
+  // Bone angles at clip time t (walking frame).
+  SkeletonAngles BoneAngles(double t) const { return AnglesAt(Tau(t)); }
+  const SkeletonGeometry& skeleton() const { return skeleton_; }
 
   // Lab x of a walking-frame (Winter) x coordinate.
   double LabX(double x_walk_model) const;
@@ -68,6 +117,11 @@ class Walk {
  private:
   Eigen::Vector2d W(WinterMarker m, double tau) const { return model_.Position(m, tau); }
   cv::Point3d Lab(const Eigen::Vector2d& p, double z) const { return {LabX(p.x()), p.y(), z}; }
+  SkeletonAngles AnglesAt(double tau) const;
+  // Bone landmarks shoulder .. metatarsal, then the toe, walking frame (model x), at model time tau.
+  std::array<Eigen::Vector2d, kNumLandmarks + 1> BonePoints(double tau) const;
+  // Skin markers (bone + artefact), walking frame.
+  std::array<Eigen::Vector2d, kNumLandmarks> SkinPoints(double tau) const;
 
   const GaitModel& model_;
   WalkOptions options_;
@@ -77,6 +131,9 @@ class Walk {
   int plate_stride_ = 0;
   double hip_phase_rad_ = 0.0;  // phase of the near hip flexion's first harmonic
   double arm_mean_deg_ = 0.0;   // mean upper-arm angle from the trunk axis, forward positive
+  SkeletonGeometry skeleton_;
+  // Artefact drivers: stride mean and max |deviation| of hip, knee, ankle angles (rad).
+  std::array<double, 3> driver_mean_{}, driver_scale_{};
 };
 
 }  // namespace sagitta::synth
