@@ -20,7 +20,7 @@ struct KinematicsArgs {
   std::string landmarks, calib, subject, out, map, forces;
   std::string walking_direction = "auto", anthropometry = "winter2009";
   double cutoff_hz = 0.0, min_cutoff_hz = 2.0, max_cutoff_hz = 8.0;
-  bool fit = false;
+  bool fit = true;
 };
 
 void Run(const KinematicsArgs& a) {
@@ -85,9 +85,9 @@ void AddKinematicsCommand(CLI::App& root) {
   cmd->add_option("--max-cutoff", args->max_cutoff_hz, "upper clamp of residual-analysis cut-offs, Hz");
   cmd->add_option("--walking-direction", args->walking_direction, "auto | left_to_right | right_to_left");
   cmd->add_option("--anthropometry", args->anthropometry, "winter2009 | winter_appendix_a");
-  cmd->add_flag("--fit", args->fit,
-                "apply the kinematically consistent fit to the outputs (default: run it and report its "
-                "lengths and residual RMS in kinematics.json only)");
+  cmd->add_flag("--fit,!--no-fit", args->fit,
+                "apply the kinematically consistent fit to the outputs (default; --no-fit: outputs are the "
+                "filtered markers, the fit's lengths and residual RMS are still reported in kinematics.json)");
   cmd->callback([args] { Run(*args); });
 }
 

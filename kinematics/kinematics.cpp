@@ -373,12 +373,14 @@ KinematicsResult ComputeKinematics(const LandmarkTable& input_m_lab, const Subje
 
   // Kinematically consistent fit: applied, or run only to report lengths and residuals.
   r.consistent_fit_note = "not requested";
+  r.biomodel = "none: the consistent fit was not requested";
   if (options.consistent_fit || options.report_consistent_fit) {
 #if SAGITTA_HAVE_CONSISTENT_FIT
     bool all = true;
     for (Landmark l : kAllLandmarks) all = all && r.landmarks_m.Present(l);
     if (!all) {
       r.consistent_fit_note = "not run: the fit needs all six near-side landmarks";
+      r.biomodel = "none: the consistent fit needs all six near-side landmarks";
     } else {
       ConsistentFitOptions fo;
       const Model model(false, MedianGeometry(r.landmarks_m, nullptr));
@@ -399,6 +401,18 @@ KinematicsResult ComputeKinematics(const LandmarkTable& input_m_lab, const Subje
       }
       r.consistent_fit_note = Cat(options.consistent_fit ? "applied" : "reported only (not applied)", ": ",
                                   fit.summary.iterations, " iterations, ", fit.summary.converged ? "converged" : "not converged");
+      // The landmark table holds the six near-side landmarks only: the far leg is never tracked
+      // here, so the model is the paper's ½HAT + one leg (its dynamic analysis' bodies 1-4).
+      r.biomodel = fit.model.Describe();
+      for (int s = 0; s < fit.model.num_segments(); ++s) {
+        r.biomodel_segments.emplace_back(SegmentName(fit.model.segments()[s].id));
+      }
+      for (Segment s : {Segment::kFarThigh, Segment::kFarLeg, Segment::kFarFoot}) {
+        r.biomodel_absent.push_back(
+            {std::string(SegmentName(s)),
+             "far leg not tracked (no far_condyle, far_malleolus, far_heel, far_metatarsal landmarks): "
+             "the model is ½HAT + near leg, as in the method paper"});
+      }
     }
 #else
     r.consistent_fit_note = "not run: this build has no consistent-fit module";

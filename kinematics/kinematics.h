@@ -56,13 +56,15 @@ struct KinematicsOptions {
   // "right_to_left".
   std::string walking_direction = "auto";
   // Kinematically consistent fit (kinematics/consistent_fit.h) of the filtered markers; needs all
-  // six near-side landmarks. consistent_fit = true APPLIES it: landmarks_m and everything
-  // downstream come from the rigid model (constant lengths). Default false: the segment lengths of
-  // real (and synth) markers vary with skin motion (Winter's leg 0.39-0.43 m), and the rigid fit
-  // then moves the angles by 1-1.7 deg RMS away from the marker-defined truth (synth_truth_test),
-  // while the filtered markers are within 0.6 deg. report_consistent_fit runs the fit anyway and
-  // reports its lengths and residual RMS in kinematics.json without applying it.
-  bool consistent_fit = false;
+  // six near-side landmarks. consistent_fit = true (the default) APPLIES it: landmarks_m and
+  // everything downstream (segments, angles, CM kinematics, events) come from the rigid model
+  // (constant segment lengths, rigid foot triangle). On synth_default (rigid skeleton + a few mm
+  // of skin artefact) the fitted joint angles are as close to the bone truth as the filtered
+  // markers' (docs/kinematics_fit.md, kinematics/synth_truth_test.cpp). false: outputs are the
+  // filtered markers; report_consistent_fit then still runs the fit and reports its lengths and
+  // residual RMS in kinematics.json without applying it. Without the six landmarks the fit is not
+  // run (reported in consistent_fit.note) and the outputs are the filtered markers.
+  bool consistent_fit = true;
   bool report_consistent_fit = true;
   // Gait events from kinematics: vertical force threshold for events from forces, N.
   double force_threshold_n = 20.0;
@@ -141,6 +143,13 @@ struct KinematicsResult {
   std::map<std::string, SegmentModel> model;       // segments computed
   std::map<std::string, SegmentKinematics> segments;  // same keys as model
   std::vector<MissingSegment> missing;             // segments not computed, with why
+  // The rigid biomodel of the consistent fit (kinematics/biomodel.h): its Model::Describe() line
+  // (e.g. "½HAT + near leg: 4 segments, ... (far leg not tracked)"), or why there is none; the
+  // segments it has, and the paper's 7 segments it lacks with the reason (the far leg when only
+  // the near leg is tracked).
+  std::string biomodel;
+  std::vector<std::string> biomodel_segments;
+  std::vector<MissingSegment> biomodel_absent;
   // Joint angles (rad; NaN where a segment is missing), keys hip_flexion, knee_flexion,
   // ankle_dorsiflexion (far_* for the far leg).
   std::map<std::string, std::vector<double>> joint_angles_rad;

@@ -187,6 +187,9 @@ void WriteKinematicsDir(const std::filesystem::path& dir, const KinematicsResult
   nlohmann::json missing = nlohmann::json::array();
   for (const auto& m : r.missing) missing.push_back({{"segment", m.name}, {"reason", m.reason}});
   j["missing_segments"] = missing;
+  nlohmann::json absent = nlohmann::json::array();
+  for (const auto& m : r.biomodel_absent) absent.push_back({{"segment", m.name}, {"reason", m.reason}});
+  j["biomodel"] = {{"model", r.biomodel}, {"segments", r.biomodel_segments}, {"absent", absent}};
   nlohmann::json ev = nlohmann::json::array();
   for (const auto& e : r.events) {
     ev.push_back({{"type", e.type}, {"side", e.side}, {"source", e.source}, {"time_s", e.time_s}, {"frame", e.frame}});
@@ -231,6 +234,15 @@ KinematicsResult ReadKinematicsDir(const std::filesystem::path& dir) {
       s.inertia_kgm2 = need(m, "inertia_kgm2", w).get<double>();
       s.source = need(m, "source", w).get<std::string>();
       r.model[name] = s;
+    }
+    if (j.contains("biomodel")) {  // optional: directories written before it existed
+      const nlohmann::json& b = j["biomodel"];
+      r.biomodel = need(b, "model", "biomodel.").get<std::string>();
+      r.biomodel_segments = need(b, "segments", "biomodel.").get<std::vector<std::string>>();
+      for (const auto& m : need(b, "absent", "biomodel.")) {
+        r.biomodel_absent.push_back({need(m, "segment", "biomodel.absent[].").get<std::string>(),
+                                     need(m, "reason", "biomodel.absent[].").get<std::string>()});
+      }
     }
     for (const auto& m : need(j, "missing_segments", "")) {
       r.missing.push_back({need(m, "segment", "missing_segments[].").get<std::string>(),
