@@ -46,9 +46,10 @@ struct ButterworthOptions {
   double cutoff_hz = 6.0;
   // true: cutoff_hz is the -3 dB point of the whole double pass (Winter's correction, above).
   // false: cutoff_hz is the design cut-off of each pass, uncorrected (the double pass is -6 dB
-  // there and -3 dB at about 0.80 cutoff_hz), as in software that predates the correction: Winter's
-  // own Appendix A (Table A.2 is Table A.1 filtered so at 6 Hz, to its print rounding; see
-  // dynamics/winter_pipeline_test.cpp). For reproducing such published processing only.
+  // there and -3 dB at fs/pi atan(0.802 tan(pi cutoff_hz/fs)), about 0.80 cutoff_hz), as in
+  // software that predates the correction: Winter's own Appendix A (Table A.2 is Table A.1
+  // filtered so at 6 Hz, to its print rounding: kinematics/winter_test.cpp,
+  // WinterTrialFilter.WintersDesignReproducesTableA2). For reproducing such published processing.
   bool double_pass_correction = true;
   // End extension, see PadMode.
   PadMode pad = PadMode::kPredict;
