@@ -227,6 +227,12 @@ void RunA1(bool consistent_fit) {
     }
   }
   for (double e : r.forward.max_abs_error_deg) EXPECT_LE(e, 1.0);
+  // With the rigid fit the written moments are (within 0.06 N·m) a rigid chain's: driven by them
+  // over windows shorter than the 0.13 s horizon of a 0.1 N·m error, the drift stays below 1°
+  // (measured 0.10 / 0.60 / 0.68°; 3.4 / 8.8 / 7.4° without the fit).
+  if (consistent_fit) {
+    for (double e : r.forward_window_max_error_deg) EXPECT_LE(e, 1.0);
+  }
   // The driving moments are the written ones to within 5% of each joint's stance peak.
   for (std::size_t j = 0; j < r.forward.drive_moment_rms_Nm.size(); ++j) {
     double peak = 0;
@@ -241,6 +247,19 @@ void RunA1(bool consistent_fit) {
 
 TEST(ForwardWinter, TableA1ThroughKinematicsStanceWithin1Degree) { RunA1(false); }
 TEST(ForwardWinter, TableA1ThroughRigidFitStanceWithin1Degree) { RunA1(true); }
+
+// The bar read literally with the WRITTEN moments (A.3 + ½HAT, splined between frames, from the
+// measured state, no feedback) over the whole stance. Not reachable: measured 37 / 175 / 180°;
+// the chain amplifies errors 3.2e6-fold over the stance and a 0.1 N·m moment error (the tables'
+// print precision) alone reaches 1° after 0.13 s (TableA3StanceWithin1Degree prints the figures).
+TEST(ForwardWinter, DISABLED_TableA3StanceWrittenMomentsWithin1Degree) {
+  const ChainInput in = WinterA3Chain(true);
+  const ChainLoads ne = NewtonEulerFootUp(in);
+  ForwardOptions o;
+  o.drive = ForwardDrive::kGivenLoads;
+  const ForwardResult fr = SimulateForward(in, ne, kStanceFirst, kStanceLast, o);
+  for (double e : fr.max_abs_error_deg) EXPECT_LE(e, 1.0);
+}
 
 }  // namespace
 }  // namespace sagitta::dynamics
