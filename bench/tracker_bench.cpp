@@ -12,7 +12,9 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <optional>
 #include <string>
+#include <utility>
 
 #include <benchmark/benchmark.h>
 
@@ -58,14 +60,23 @@ double DecodeOnce(const fs::path& clip, long long* frames) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-void TrackVsDecode(benchmark::State& state) {
+// The clip of state.range(0) rows (rendered on first use) and tracking options for every frame;
+// nullopt (the benchmark marked skipped) when the clip cannot be rendered.
+std::optional<std::pair<fs::path, sagitta::TrackOptions>> Setup(benchmark::State& state) {
   const fs::path clip = Clip(static_cast<int>(state.range(0)));
   if (clip.empty()) {
     state.SkipWithError("could not render the synth clip");
-    return;
+    return std::nullopt;
   }
   sagitta::TrackOptions opt;
   opt.sampling.native = true;
+  return std::make_pair(clip, opt);
+}
+
+void TrackVsDecode(benchmark::State& state) {
+  const auto setup = Setup(state);
+  if (!setup) return;
+  const auto& [clip, opt] = *setup;
   double decode_s = 0, track_s = 0, decode_cpu = 0, track_cpu = 0;
   long long frames = 0;
   for (auto _ : state) {
@@ -90,13 +101,9 @@ void TrackVsDecode(benchmark::State& state) {
 }
 
 void Overlay(benchmark::State& state) {
-  const fs::path clip = Clip(static_cast<int>(state.range(0)));
-  if (clip.empty()) {
-    state.SkipWithError("could not render the synth clip");
-    return;
-  }
-  sagitta::TrackOptions opt;
-  opt.sampling.native = true;
+  const auto setup = Setup(state);
+  if (!setup) return;
+  const auto& [clip, opt] = *setup;
   const sagitta::TrackResult r = sagitta::TrackVideo(clip, opt);
   const fs::path out = clip.parent_path() / "overlays";
   double decode_s = 0, overlay_s = 0;

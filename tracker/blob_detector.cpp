@@ -13,6 +13,10 @@ namespace {
 // Pixels kept around a blob's refinement window in Blob::patch: room for the covered part of
 // the disc and the occluder next to it.
 constexpr int kPatchExtra = 4;
+// Whole-image screen: tile size (px) and the margin (px) added round the kept tiles, more than
+// a refinement window reaches beyond a marker's binary blob.
+constexpr int kTile = 8;
+constexpr int kScreenMargin = 16;
 }  // namespace
 
 void BlobDetectorOptions::Check() const {
@@ -70,10 +74,64 @@ void BlobDetector::ToIntensity(const cv::Mat& bgr, cv::Rect roi, cv::Mat* dst) {
 
 void BlobDetector::Detect(const cv::Mat& bgr, cv::Rect roi, std::vector<Blob>* out) {
   SAGITTA_CHECK(bgr.type() == CV_8UC3, "expected a BGR image");
-  roi &= cv::Rect(0, 0, bgr.cols, bgr.rows);
+  const cv::Rect image(0, 0, bgr.cols, bgr.rows);
+  roi &= image;
   if (roi.width < 3 || roi.height < 3) return;
+  // Whole-image search of white markers (acquisition, re-acquisition): screen first, then
+  // detect only in the regions the screen keeps. The 3-channel threshold of a whole frame
+  // costs half as much as decoding it; the screen is one pass of byte-wise maxima over the
+  // interleaved image ("any channel > T", a superset of "every channel > T") on 8 x 8 pixel
+  // tiles. Every above-threshold component lies in its tiles, so the regions (its tiles +
+  // kScreenMargin) give the same binary blobs, contours and refinement windows as the whole
+  // image.
+  if (options_.marker == MarkerKind::kWhite && roi == image && bgr.isContinuous() &&
+      bgr.cols % kTile == 0 && bgr.rows % kTile == 0 && bgr.cols >= 8 * kTile) {
+    // Per band of kTile rows, the byte-wise maximum of its rows (interleaved B, G, R); a tile
+    // of kTile x kTile pixels is kept when any of its bytes exceeds T.
+    const cv::Mat flat = bgr.reshape(1, bgr.rows);
+    const int bands = bgr.rows / kTile, tiles_x = bgr.cols / kTile;
+    tiles_.create(bands, tiles_x, CV_8UC1);
+    const uchar t = cv::saturate_cast<uchar>(std::floor(options_.threshold));
+    for (int band = 0; band < bands; ++band) {
+      flat.row(band * kTile).copyTo(screen_);
+      for (int r = 1; r < kTile; ++r) cv::max(screen_, flat.row(band * kTile + r), screen_);
+      const uchar* m = screen_.ptr<uchar>(0);
+      uchar* out_row = tiles_.ptr<uchar>(band);
+      for (int tx = 0; tx < tiles_x; ++tx) {
+        const uchar* q = m + 3 * kTile * tx;
+        uchar any = 0;
+        for (int k = 0; k < 3 * kTile; ++k) any |= q[k] > t;
+        out_row[tx] = any ? 255 : 0;
+      }
+    }
+    contours_.clear();
+    cv::findContours(tiles_, contours_, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+    std::vector<cv::Rect> regions;
+    for (const auto& c : contours_) {
+      const cv::Rect t = cv::boundingRect(c);
+      regions.push_back(cv::Rect(t.x * kTile - kScreenMargin, t.y * kTile - kScreenMargin,
+                                 t.width * kTile + 2 * kScreenMargin,
+                                 t.height * kTile + 2 * kScreenMargin) & image);
+    }
+    for (bool merged = true; merged;) {  // overlapping regions would cut a blob in two
+      merged = false;
+      for (size_t a = 0; a < regions.size() && !merged; ++a)
+        for (size_t b = a + 1; b < regions.size() && !merged; ++b)
+          if ((regions[a] & regions[b]).area() > 0) {
+            regions[a] |= regions[b];
+            regions.erase(regions.begin() + static_cast<long>(b));
+            merged = true;
+          }
+    }
+    for (const cv::Rect& r : regions) DetectIn(bgr, r, /*image_edges_only=*/true, out);
+    return;
+  }
+  DetectIn(bgr, roi, roi == image, out);
+}
+
+void BlobDetector::DetectIn(const cv::Mat& bgr, cv::Rect roi, bool image_edges_only,
+                            std::vector<Blob>* out) {
   const bool white = options_.marker == MarkerKind::kWhite;
-  const bool whole = roi == cv::Rect(0, 0, bgr.cols, bgr.rows);
   if (white) {
     // min(B,G,R) > T  <=>  every channel > T: one vectorised inRange gives the binary image;
     // the min-channel intensity is computed only in each blob's small window below.
@@ -106,8 +164,13 @@ void BlobDetector::Detect(const cv::Mat& bgr, cv::Rect roi, std::vector<Blob>* o
     if (blob.area_px < options_.min_area_px || blob.area_px > options_.max_area_px) continue;
     if (blob.circularity < options_.min_circularity) continue;
     if (blob.contrast < options_.min_contrast) continue;
-    blob.touches_roi_border = (bb.x <= 0 || bb.y <= 0 || bb.br().x >= roi.width ||
-                               bb.br().y >= roi.height) && !whole;
+    if (image_edges_only) {
+      // A region of the whole-image search: its blobs never reach an inner region edge.
+      blob.touches_roi_border = false;
+    } else {
+      blob.touches_roi_border =
+          bb.x <= 0 || bb.y <= 0 || bb.br().x >= roi.width || bb.br().y >= roi.height;
+    }
     out->push_back(blob);
   }
 }

@@ -90,9 +90,12 @@ class BlobDetector {
   // Converts `roi` of `bgr` into the single-channel "marker-ness" image `dst`.
   void ToIntensity(const cv::Mat& bgr, cv::Rect roi, cv::Mat* dst);
   bool Refine(const cv::Mat& intensity, cv::Point offset, const cv::Rect& bbox, Blob* blob);
+  // Detection in `roi` (inside the image); blobs touching its edges are flagged
+  // touches_roi_border unless image_edges_only.
+  void DetectIn(const cv::Mat& bgr, cv::Rect roi, bool image_edges_only, std::vector<Blob>* out);
 
   BlobDetectorOptions options_;
-  cv::Mat intensity_, binary_, hsv_, mask_, local_bin_;
+  cv::Mat intensity_, binary_, hsv_, mask_, local_bin_, screen_, tiles_;
   std::vector<std::vector<cv::Point>> contours_, local_contours_;
 };
 
