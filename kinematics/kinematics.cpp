@@ -396,7 +396,21 @@ KinematicsResult ComputeKinematics(const LandmarkTable& input_m_lab, const Subje
                             {"foot_angle_rad", g.near.foot_angle_rad},
                             {"foot_m", g.near.FootLength()}};
       if (options.consistent_fit) {
-        r.landmarks_m = fit.landmarks;
+        // The rigid model would place a landmark the input lacks in that frame (e.g. the
+        // trochanter entering the image) through the chain of the others; near-collinear segments
+        // make that ill-conditioned (12 deg hip error measured on synth_default's first tracked
+        // frame), and it is a guess the filtered markers do not make. So the fitted landmarks keep
+        // the input's gaps: the fit corrects what was measured and invents nothing.
+        LandmarkTable fitted = fit.landmarks;
+        for (Landmark l : kAllLandmarks) {
+          const int k = LandmarkIndex(l);
+          for (std::size_t i = 0; i < n; ++i) {
+            if (!std::isfinite(r.landmarks_m.x[k][i]) || !std::isfinite(r.landmarks_m.y[k][i])) {
+              fitted.x[k][i] = fitted.y[k][i] = kNaN;
+            }
+          }
+        }
+        r.landmarks_m = std::move(fitted);
         r.consistent_fitted = true;
       }
       r.consistent_fit_note = Cat(options.consistent_fit ? "applied" : "reported only (not applied)", ": ",

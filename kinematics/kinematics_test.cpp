@@ -4,11 +4,13 @@
 // input.
 #include "kinematics/kinematics.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <numbers>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "core/error.h"
 #include "core/io.h"
@@ -140,6 +142,59 @@ TEST(Kinematics, AnalyticSegmentAndCentreOfMassKinematics) {
     EXPECT_NEAR(r.joint_angles_rad.at("knee_flexion")[i], mo.thigh.v(t) - mo.leg.v(t), 1e-3);
     EXPECT_NEAR(r.joint_angles_rad.at("ankle_dorsiflexion")[i], mo.foot.v(t) - mo.leg.v(t) + kPi / 2, 1e-3);
   }
+}
+
+// The default applies the consistent fit. On this exactly rigid chain (constant lengths, rigid
+// foot) it must recover the analytic lengths and angles, make every output length constant, and
+// kinematics.json must say which model it was: ½HAT + near leg, the far leg absent and why.
+TEST(Kinematics, ConsistentFitIsTheDefaultAndReportsTheNearLegModel) {
+  const Motion mo;
+  KinematicsOptions o;
+  ASSERT_TRUE(o.consistent_fit);
+  o.cutoff_hz = 10.0;
+  const KinematicsResult r = ComputeKinematics(mo.Table(), Mass(70.0), o);
+  ASSERT_TRUE(r.consistent_fitted) << r.consistent_fit_note;
+  EXPECT_NEAR(r.fitted_lengths_m.at("thigh_m"), mo.l_thigh, 1e-4);
+  EXPECT_NEAR(r.fitted_lengths_m.at("leg_m"), mo.l_leg, 1e-4);
+  EXPECT_NEAR(r.fitted_lengths_m.at("hat_m"), mo.l_hat, 1e-4);
+  EXPECT_NEAR(r.model.at("thigh").length_m, mo.l_thigh, 1e-4);
+  const std::size_t n = r.time_s.size();
+  double e = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t = r.time_s[i];
+    e = std::max(e, std::abs(r.joint_angles_rad.at("knee_flexion")[i] - (mo.thigh.v(t) - mo.leg.v(t))));
+    e = std::max(e, std::abs(r.joint_angles_rad.at("hip_flexion")[i] - (mo.thigh.v(t) - mo.hat.v(t))));
+    e = std::max(e, std::abs(r.joint_angles_rad.at("ankle_dorsiflexion")[i] - (mo.foot.v(t) - mo.leg.v(t) + kPi / 2)));
+    const double d = std::hypot(r.landmarks_m.x[LandmarkIndex(Landmark::kTrochanter)][i] - r.landmarks_m.x[LandmarkIndex(Landmark::kCondyle)][i],
+                                r.landmarks_m.y[LandmarkIndex(Landmark::kTrochanter)][i] - r.landmarks_m.y[LandmarkIndex(Landmark::kCondyle)][i]);
+    ASSERT_NEAR(d, r.fitted_lengths_m.at("thigh_m"), 1e-9) << i;
+  }
+  EXPECT_LT(e * 180 / kPi, 0.05);  // the same bar as the filtered markers' (every frame)
+  const std::filesystem::path dir = std::filesystem::path(SAGITTA_BINARY_DIR) / "kinematics_test_biomodel";
+  std::filesystem::remove_all(dir);
+  WriteKinematicsDir(dir, r);
+  const nlohmann::json j = ReadJsonFile(dir / "kinematics.json");
+  EXPECT_TRUE(j["consistent_fit"]["applied"].get<bool>());
+  EXPECT_NE(j["biomodel"]["model"].get<std::string>().find("½HAT + near leg: 4 segments"), std::string::npos)
+      << j["biomodel"];
+  EXPECT_EQ(j["biomodel"]["segments"], nlohmann::json({"hat", "thigh", "leg", "foot"}));
+  ASSERT_EQ(j["biomodel"]["absent"].size(), 3u);
+  for (const auto& a : j["biomodel"]["absent"]) {
+    EXPECT_NE(a["reason"].get<std::string>().find("far leg not tracked"), std::string::npos) << a;
+  }
+  const KinematicsResult b = ReadKinematicsDir(dir);
+  EXPECT_EQ(b.biomodel, r.biomodel);
+  ASSERT_EQ(b.biomodel_absent.size(), 3u);
+  EXPECT_EQ(b.biomodel_absent[0].name, "far_thigh");
+  // Without the shoulder the fit cannot run: reported, outputs are the filtered markers.
+  LandmarkTable t = mo.Table();
+  t.x[LandmarkIndex(Landmark::kShoulder)].clear();
+  t.y[LandmarkIndex(Landmark::kShoulder)].clear();
+  const KinematicsResult r2 = ComputeKinematics(t, Mass(70.0), o);
+  EXPECT_FALSE(r2.consistent_fitted);
+  EXPECT_NE(r2.consistent_fit_note.find("six near-side landmarks"), std::string::npos) << r2.consistent_fit_note;
+  EXPECT_NE(r2.biomodel.find("none"), std::string::npos) << r2.biomodel;
+  EXPECT_TRUE(std::isfinite(r2.joint_angles_rad.at("knee_flexion")[50]));
 }
 
 // Right -> left in the lab: detected, mirrored, and the walking-frame results are the same.

@@ -87,34 +87,54 @@ TruthComparison CompareWithTruth(const fs::path& truth_dir, const TrackResult& t
   }
   c.landmark_rms_px = Rms(err);
 
-  const TimeSeries truth_angles = ReadTimeSeriesCsv(truth_dir / "truth_angles.csv", framed);
-  std::map<long long, std::size_t> angle_row;
-  for (std::size_t r = 0; r < truth_angles.rows(); ++r) angle_row[truth_angles.frame()[r]] = r;
-  auto joint_rms = [&](const std::string& key, const std::string& column) {
+  auto joint_rms = [&](const TimeSeries& truth, const std::string& key, const std::string& column) {
+    std::map<long long, std::size_t> angle_row;
+    for (std::size_t r = 0; r < truth.rows(); ++r) angle_row[truth.frame()[r]] = r;
     const auto it = kin.joint_angles_rad.find(key);
     if (it == kin.joint_angles_rad.end()) return std::nan("");
     std::vector<double> e;
     for (std::size_t i = 0; i < kin.frame.size(); ++i) {
       const auto r = angle_row.find(kin.frame[i]);
       if (r == angle_row.end()) continue;
-      e.push_back(it->second[i] * 180.0 / M_PI - truth_angles.Column(column)[r->second]);
+      e.push_back(it->second[i] * 180.0 / M_PI - truth.Column(column)[r->second]);
     }
     return Rms(e);
   };
-  c.hip_rms_deg = joint_rms("hip_flexion", "hip_flexion_deg");
-  c.knee_rms_deg = joint_rms("knee_flexion", "knee_flexion_deg");
-  c.ankle_rms_deg = joint_rms("ankle_dorsiflexion", "ankle_dorsiflexion_deg");
+  const TimeSeries marker_angles = ReadTimeSeriesCsv(truth_dir / "truth_angles.csv", framed);
+  c.hip_marker_rms_deg = joint_rms(marker_angles, "hip_flexion", "hip_flexion_deg");
+  c.knee_marker_rms_deg = joint_rms(marker_angles, "knee_flexion", "knee_flexion_deg");
+  c.ankle_marker_rms_deg = joint_rms(marker_angles, "ankle_dorsiflexion", "ankle_dorsiflexion_deg");
+  const fs::path bone_angles_path = truth_dir / "truth_bone_angles.csv";
+  if (fs::exists(bone_angles_path)) {
+    const TimeSeries bone_angles = ReadTimeSeriesCsv(bone_angles_path, framed);
+    c.angle_truth = "bone";
+    c.hip_rms_deg = joint_rms(bone_angles, "hip_flexion", "hip_flexion_deg");
+    c.knee_rms_deg = joint_rms(bone_angles, "knee_flexion", "knee_flexion_deg");
+    c.ankle_rms_deg = joint_rms(bone_angles, "ankle_dorsiflexion", "ankle_dorsiflexion_deg");
+  } else {
+    c.angle_truth = "markers";
+    c.hip_rms_deg = c.hip_marker_rms_deg;
+    c.knee_rms_deg = c.knee_marker_rms_deg;
+    c.ankle_rms_deg = c.ankle_marker_rms_deg;
+  }
 
-  const LandmarkTable truth_m = ReadLandmarkCsv(truth_dir / "truth_m.csv");
-  for (const auto& [name, seg] : kin.model) {
-    const auto a = ParseLandmark(seg.proximal), b = ParseLandmark(seg.distal);
-    if (!a || !b || !truth_m.Present(*a) || !truth_m.Present(*b)) continue;
-    std::vector<double> d(truth_m.rows());
-    for (std::size_t r = 0; r < truth_m.rows(); ++r) {
-      d[r] = std::hypot(truth_m.x[LandmarkIndex(*a)][r] - truth_m.x[LandmarkIndex(*b)][r],
-                        truth_m.y[LandmarkIndex(*a)][r] - truth_m.y[LandmarkIndex(*b)][r]);
+  auto length_errors = [&](const LandmarkTable& truth) {
+    std::vector<std::pair<std::string, double>> out;
+    for (const auto& [name, seg] : kin.model) {
+      const auto a = ParseLandmark(seg.proximal), b = ParseLandmark(seg.distal);
+      if (!a || !b || !truth.Present(*a) || !truth.Present(*b)) continue;
+      std::vector<double> d(truth.rows());
+      for (std::size_t r = 0; r < truth.rows(); ++r) {
+        d[r] = std::hypot(truth.x[LandmarkIndex(*a)][r] - truth.x[LandmarkIndex(*b)][r],
+                          truth.y[LandmarkIndex(*a)][r] - truth.y[LandmarkIndex(*b)][r]);
+      }
+      out.emplace_back(name, seg.length_m - Median(d));
     }
-    c.length_error_m.emplace_back(name, seg.length_m - Median(d));
+    return out;
+  };
+  c.length_error_m = length_errors(ReadLandmarkCsv(truth_dir / "truth_m.csv"));
+  if (fs::exists(truth_dir / "truth_bone_m.csv")) {
+    c.bone_length_error_m = length_errors(ReadLandmarkCsv(truth_dir / "truth_bone_m.csv"));
   }
   return c;
 }

@@ -45,13 +45,23 @@ struct PipelineOptions {
   void Check() const;
 };
 
-// Agreement of the pipeline's output with a synthetic clip's truth.
+// Agreement of the pipeline's output with a synthetic clip's truth (docs/synth.md: a rigid
+// skeleton, truth_bone_*.csv, whose skin markers, truth_px / truth_m / truth_angles.csv, carry a
+// few mm of soft-tissue artefact).
 struct TruthComparison {
-  double landmark_rms_px = 0.0;   // visible, tracked marker-frames
+  double landmark_rms_px = 0.0;   // visible, tracked marker-frames vs truth_px (skin markers)
   double landmark_max_px = 0.0;
   long long tracked_hidden = 0;   // marker-frames reported tracked while hidden (must be 0)
-  double hip_rms_deg = 0.0, knee_rms_deg = 0.0, ankle_rms_deg = 0.0;  // joint angles vs truth
-  std::vector<std::pair<std::string, double>> length_error_m;  // fitted vs truth median distance
+  // Joint angles (RMS, deg) vs the bone truth (truth_bone_angles.csv), or vs the marker-line truth
+  // when the directory has no bone truth (angle_truth says which: "bone" | "markers").
+  std::string angle_truth;
+  double hip_rms_deg = 0.0, knee_rms_deg = 0.0, ankle_rms_deg = 0.0;
+  // The same vs the skin-marker-line truth (truth_angles.csv).
+  double hip_marker_rms_deg = 0.0, knee_marker_rms_deg = 0.0, ankle_marker_rms_deg = 0.0;
+  // Per segment model length: minus the truth's median marker distance (truth_m.csv), and minus
+  // the bone length (truth_bone_m.csv; empty without it), metres.
+  std::vector<std::pair<std::string, double>> length_error_m;
+  std::vector<std::pair<std::string, double>> bone_length_error_m;
 };
 
 struct PipelineReport {
@@ -74,7 +84,7 @@ PipelineReport RunPipeline(const PipelineOptions& options);
 PipelineReport RunSample(const std::filesystem::path& out, const SynthOptions& synth = {});
 
 // Compares a run's tracking and kinematics with a synth directory's truth (truth_px.csv,
-// truth_angles.csv, truth_m.csv).
+// truth_angles.csv, truth_m.csv and, when present, truth_bone_angles.csv, truth_bone_m.csv).
 TruthComparison CompareWithTruth(const std::filesystem::path& truth_dir, const TrackResult& track,
                                  const KinematicsResult& kinematics);
 

@@ -41,7 +41,9 @@ fs::path WriteReport(const fs::path& out, const PipelineReport& rep) {
   if (rep.truth) {
     CsvReadOptions framed;
     framed.require_frame = true;
-    truth_angles = ReadTimeSeriesCsv(out / "sample_data" / "truth_angles.csv", framed);
+    // The bone truth when the dataset has it (the rigid skeleton the markers ride on).
+    const fs::path bone = out / "sample_data" / "truth_bone_angles.csv";
+    truth_angles = ReadTimeSeriesCsv(fs::exists(bone) ? bone : out / "sample_data" / "truth_angles.csv", framed);
   }
   const std::pair<const char*, const char*> joints[] = {
       {"hip_flexion", "hip flexion (deg)"},
@@ -125,9 +127,15 @@ fs::path WriteReport(const fs::path& out, const PipelineReport& rep) {
     const TruthComparison& t = *rep.truth;
     md << "## Against the synthetic truth\n\n- tracked markers: RMS " << Fmt(t.landmark_rms_px, 3)
        << " px, max " << Fmt(t.landmark_max_px, 2) << " px; hidden but reported tracked: "
-       << t.tracked_hidden << "\n- joint angles RMS error: hip " << Fmt(t.hip_rms_deg) << "°, knee "
-       << Fmt(t.knee_rms_deg) << "°, ankle " << Fmt(t.ankle_rms_deg) << "°\n- segment lengths minus truth (mm):";
+       << t.tracked_hidden << "\n- joint angles RMS error vs the " << t.angle_truth << " truth: hip "
+       << Fmt(t.hip_rms_deg) << "°, knee " << Fmt(t.knee_rms_deg) << "°, ankle " << Fmt(t.ankle_rms_deg)
+       << "° (vs the skin-marker lines: " << Fmt(t.hip_marker_rms_deg) << "°, " << Fmt(t.knee_marker_rms_deg)
+       << "°, " << Fmt(t.ankle_marker_rms_deg) << "°)\n- segment lengths minus the truth's median marker distance (mm):";
     for (const auto& [name, e] : t.length_error_m) md << " " << name << " " << Fmt(1000 * e, 1);
+    if (!t.bone_length_error_m.empty()) {
+      md << "\n- segment lengths minus the bone length (mm):";
+      for (const auto& [name, e] : t.bone_length_error_m) md << " " << name << " " << Fmt(1000 * e, 1);
+    }
     md << "\n\n";
   }
   if (!rep.notes.empty()) {
