@@ -364,11 +364,13 @@ class LegTracker {
 
 // ---------------------------------------------------------------------------------------------
 // Gap filling (model-based where possible): runs of lost frames, bounded by tracked frames on
-// both sides and no longer than max_gap, are filled by a cubic in time through 2 tracked samples
-// on each side. When a body-model neighbour is tracked through the gap and its anchors, the cubic
-// interpolates the vector from that neighbour instead (e.g. shoulder -> trochanter for the hat,
-// nearly rigid): the body's forward speed changes and vertical bob, shared by both markers,
-// then need no interpolation.
+// both sides and no longer than max_gap, are filled from 2 tracked samples on each side. For
+// each body-model neighbour tracked through the gap and on those anchors (the trochanter: the
+// shoulder and the condyle), the vector from the neighbour is interpolated as its angle and its
+// length, each a cubic in time: the segments are nearly rigid and rotate smoothly, and the
+// body's forward speed changes and vertical bob, shared by both markers, need no
+// interpolation. The estimates from all such neighbours are averaged (the trunk's and the
+// thigh's rotations err independently); without one, the position itself is interpolated.
 constexpr std::array<std::array<int, 3>, kNumLandmarks> kFillReference = {
     {{kT, -1, -1}, {kS, kC, -1}, {kT, kM, -1}, {kH, kMT, kC}, {kM, kMT, -1}, {kM, kH, -1}}};
 
@@ -390,43 +392,78 @@ void FillGaps(std::vector<TrackedFrame>* frames, int max_gap) {
       for (int a = e; a <= e + 1 && tracked(a, l); ++a) anchors.push_back(a);
       const size_t after = anchors.size() - before;
       if (len > max_gap || before < 1 || after < 1) { k = e; continue; }
-      int ref = -1;
+      // Candidate references: the body-model neighbours tracked on every anchor and through
+      // the gap.
+      std::vector<int> refs;
+      refs.reserve(4);
       for (int r : kFillReference[l]) {
-        if (r < 0 || ref >= 0) continue;
+        if (r < 0) continue;
         bool ok = true;
         for (int a : anchors) ok &= tracked(a, r);
         for (int g = k; g < e; ++g) ok &= tracked(g, r);
-        if (ok) ref = r;
+        if (ok) refs.push_back(r);
       }
-      auto ref_p = [&](int g) { return ref >= 0 ? (*frames)[g].points[ref].p : cv::Point2d(0, 0); };
       const int degree = std::min<int>(3, static_cast<int>(anchors.size()) - 1);
       const double tc = 0.5 * ((*frames)[k - 1].time_s + (*frames)[e].time_s);
-      cv::Mat A(static_cast<int>(anchors.size()), degree + 1, CV_64F);
-      cv::Mat bx(A.rows, 1, CV_64F), by(A.rows, 1, CV_64F);
-      for (int r = 0; r < A.rows; ++r) {
-        const TrackedFrame& f = (*frames)[anchors[r]];
-        const double dt = f.time_s - tc;
-        for (int c = 0; c <= degree; ++c) A.at<double>(r, c) = std::pow(dt, c);
-        const cv::Point2d v = f.points[l].p - ref_p(anchors[r]);
-        bx.at<double>(r) = v.x;
-        by.at<double>(r) = v.y;
+      // Cubics in time of the angle and the length of the vector from the reference (a segment
+      // of nearly constant length rotating smoothly), or of the position without one.
+      auto predict = [&](int ref) {
+        auto ref_p = [&](int g) { return ref >= 0 ? (*frames)[g].points[ref].p : cv::Point2d(0, 0); };
+        std::vector<cv::Point2d> outp;
+        cv::Mat A(static_cast<int>(anchors.size()), degree + 1, CV_64F);
+        cv::Mat bx(A.rows, 1, CV_64F), by(A.rows, 1, CV_64F);
+        double ang0 = 0;
+        for (int r = 0; r < A.rows; ++r) {
+          const TrackedFrame& f = (*frames)[anchors[r]];
+          const double dt = f.time_s - tc;
+          for (int c = 0; c <= degree; ++c) A.at<double>(r, c) = std::pow(dt, c);
+          const cv::Point2d v = f.points[l].p - ref_p(anchors[r]);
+          if (ref >= 0) {
+            double ang = std::atan2(v.y, v.x);
+            if (r == 0) ang0 = ang;
+            ang = ang0 + std::remainder(ang - ang0, 2 * CV_PI);
+            bx.at<double>(r) = ang;
+            by.at<double>(r) = std::hypot(v.x, v.y);
+          } else {
+            bx.at<double>(r) = v.x;
+            by.at<double>(r) = v.y;
+          }
+        }
+        cv::Mat cx, cy;
+        if (!cv::solve(A, bx, cx, cv::DECOMP_SVD) || !cv::solve(A, by, cy, cv::DECOMP_SVD)) return outp;
+        for (int g = k; g < e; ++g) {
+          const double dt = (*frames)[g].time_s - tc;
+          double x = 0, y = 0;
+          for (int c = 0; c <= degree; ++c) {
+            x += cx.at<double>(c) * std::pow(dt, c);
+            y += cy.at<double>(c) * std::pow(dt, c);
+          }
+          const cv::Point2d v = ref >= 0 ? cv::Point2d(y * std::cos(x), y * std::sin(x)) : cv::Point2d(x, y);
+          outp.push_back(ref_p(g) + v);
+        }
+        return outp;
+      };
+      if (refs.empty()) refs.push_back(-1);
+      std::vector<cv::Point2d> est(static_cast<size_t>(len), cv::Point2d(0, 0));
+      int used = 0;
+      for (int r : refs) {
+        const std::vector<cv::Point2d> pr = predict(r);
+        if (pr.size() != est.size()) continue;
+        for (size_t i = 0; i < est.size(); ++i) est[i] += pr[i];
+        ++used;
       }
-      cv::Mat cx, cy;
-      if (cv::solve(A, bx, cx, cv::DECOMP_SVD) && cv::solve(A, by, cy, cv::DECOMP_SVD)) {
+      if (used > 0) {
+        std::string from;
+        for (int r : refs)
+          if (r >= 0) from += (from.empty() ? "" : "+") + std::string(LandmarkName(kAllLandmarks[r]));
         for (int g = k; g < e; ++g) {
           TrackedFrame& f = (*frames)[g];
-          const double dt = f.time_s - tc;
-          cv::Point2d v(0, 0);
-          for (int c = 0; c <= degree; ++c) {
-            v.x += cx.at<double>(c) * std::pow(dt, c);
-            v.y += cy.at<double>(c) * std::pow(dt, c);
-          }
-          f.points[l].p = ref_p(g) + v;
+          f.points[l].p = est[g - k] * (1.0 / used);
           f.points[l].status = MarkerStatus::kFilled;
           // Filled positions are estimates: confidence falls with the gap length.
           f.points[l].confidence = 0.45 * (1.0 - static_cast<double>(len - 1) / (max_gap + 1));
           f.flags.push_back(Cat("filled:", LandmarkName(kAllLandmarks[l]),
-                                ref >= 0 ? Cat("(from ", LandmarkName(kAllLandmarks[ref]), ")") : ""));
+                                from.empty() ? "" : Cat("(from ", from, ")")));
         }
       }
       k = e;
