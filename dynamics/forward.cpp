@@ -197,7 +197,7 @@ class ForwardModel {
     phi_[r_].Eval(t, &phi[r_], &om[r_], &al[r_]);
     for (int b = 0; b < nb_; ++b) (*q)(3 * b + 2) = phi[b], (*qd)(3 * b + 2) = om[b], (*qdd)(3 * b + 2) = al[b];
     Guide(t, q, qd, qdd);
-    // Point P = c_b + A(φ_b) s: velocity c̈... ; acceleration ċ + ω⊥s, c̈ + α⊥s − ω²s.
+    // A body point P = c_b + A(φ_b) s': velocity ċ + ω ⊥s, acceleration c̈ + α ⊥s − ω² s.
     auto point = [&](int b, const Vec2& body_vec, Vec2* p, Vec2* v, Vec2* a) {
       const Vec2 s = Rot(phi[b], body_vec);
       *p = q->segment<2>(3 * b) + s;
