@@ -261,5 +261,24 @@ TEST(ForwardWinter, DISABLED_TableA3StanceWrittenMomentsWithin1Degree) {
   for (double e : fr.max_abs_error_deg) EXPECT_LE(e, 1.0);
 }
 
+// For comparison (printed, not a bar of the issue): the swing that follows (frames 70–106, no
+// ground contact), the ½HAT guided, thigh, leg and foot hanging free under the moments.
+TEST(ForwardWinter, TableA3SwingPrinted) {
+  const ChainInput in = WinterA3Chain(true);
+  const ChainLoads ne = NewtonEulerFootUp(in);
+  constexpr std::size_t kSwingFirst = 69, kSwingLast = 105;
+  for (std::size_t i = kSwingFirst; i <= kSwingLast; ++i) ASSERT_FALSE(in.foot_load[i].contact);
+  for (ForwardDrive d : {ForwardDrive::kRigidInverseDynamics, ForwardDrive::kGivenLoads}) {
+    ForwardOptions o;
+    o.guided = GuidedSegment::kRoot;
+    o.drive = d;
+    const ForwardResult fr = SimulateForward(in, ne, kSwingFirst, kSwingLast, o);
+    PrintResult(d == ForwardDrive::kGivenLoads ? "A.3 swing, written moments" : "A.3 swing, rigid ID", fr);
+    EXPECT_LT(fr.max_constraint_violation_m, 1e-6);
+  }
+  PrintStability("A.3 swing", AnalyseForwardStability(in, ne, kSwingFirst, kSwingLast,
+                                                      ForwardOptions{GuidedSegment::kRoot}));
+}
+
 }  // namespace
 }  // namespace sagitta::dynamics
