@@ -261,9 +261,10 @@ TEST(ForwardWinter, DISABLED_TableA3StanceWrittenMomentsWithin1Degree) {
   for (double e : fr.max_abs_error_deg) EXPECT_LE(e, 1.0);
 }
 
-// For comparison (printed, not a bar of the issue): the swing that follows (frames 70–106, no
-// ground contact), the ½HAT guided, thigh, leg and foot hanging free under the moments.
-TEST(ForwardWinter, TableA3SwingPrinted) {
+// For comparison (not a bar of the issue): the swing that follows (frames 70–106, no ground
+// contact), the ½HAT guided, thigh, leg and foot hanging free under the moments. The rigid drive
+// must reproduce it too; the written moments' drift (16 / 4.1 / 3.9°) is printed.
+TEST(ForwardWinter, TableA3SwingRigidDriveWithin1Degree) {
   const ChainInput in = WinterA3Chain(true);
   const ChainLoads ne = NewtonEulerFootUp(in);
   constexpr std::size_t kSwingFirst = 69, kSwingLast = 105;
@@ -275,6 +276,9 @@ TEST(ForwardWinter, TableA3SwingPrinted) {
     const ForwardResult fr = SimulateForward(in, ne, kSwingFirst, kSwingLast, o);
     PrintResult(d == ForwardDrive::kGivenLoads ? "A.3 swing, written moments" : "A.3 swing, rigid ID", fr);
     EXPECT_LT(fr.max_constraint_violation_m, 1e-6);
+    if (d == ForwardDrive::kRigidInverseDynamics) {
+      for (double e : fr.max_abs_error_deg) EXPECT_LE(e, 1.0);
+    }
   }
   PrintStability("A.3 swing", AnalyseForwardStability(in, ne, kSwingFirst, kSwingLast,
                                                       ForwardOptions{GuidedSegment::kRoot}));
