@@ -92,16 +92,23 @@ void BlobDetector::Detect(const cv::Mat& bgr, cv::Rect roi, std::vector<Blob>* o
     const int bands = bgr.rows / kTile, tiles_x = bgr.cols / kTile;
     tiles_.create(bands, tiles_x, CV_8UC1);
     const uchar t = cv::saturate_cast<uchar>(std::floor(options_.threshold));
+    const int row_bytes = flat.cols;
+    screen_.create(1, row_bytes, CV_8UC1);
+    uchar* m = screen_.ptr<uchar>(0);
     for (int band = 0; band < bands; ++band) {
-      flat.row(band * kTile).copyTo(screen_);
-      for (int r = 1; r < kTile; ++r) cv::max(screen_, flat.row(band * kTile + r), screen_);
-      const uchar* m = screen_.ptr<uchar>(0);
+      // Plain loops (the compiler vectorises them): per-row library calls would cost more
+      // than the arithmetic.
+      std::copy_n(flat.ptr<uchar>(band * kTile), row_bytes, m);
+      for (int r = 1; r < kTile; ++r) {
+        const uchar* row = flat.ptr<uchar>(band * kTile + r);
+        for (int x = 0; x < row_bytes; ++x) m[x] = std::max(m[x], row[x]);
+      }
       uchar* out_row = tiles_.ptr<uchar>(band);
       for (int tx = 0; tx < tiles_x; ++tx) {
         const uchar* q = m + 3 * kTile * tx;
-        uchar any = 0;
-        for (int k = 0; k < 3 * kTile; ++k) any |= q[k] > t;
-        out_row[tx] = any ? 255 : 0;
+        uchar peak = 0;
+        for (int k = 0; k < 3 * kTile; ++k) peak = std::max(peak, q[k]);
+        out_row[tx] = peak > t ? 255 : 0;
       }
     }
     contours_.clear();
@@ -150,6 +157,10 @@ void BlobDetector::DetectIn(const cv::Mat& bgr, cv::Rect roi, bool image_edges_o
     // be 3 pixels at the detection threshold while its area at the refinement level is fine.
     if (bb_area < std::min(3.0, options_.min_area_px) || bb_area > 4.0 * options_.max_area_px)
       continue;
+    // A thin streak (the bright edge of a floor line, in pieces) is not a marker: even a half
+    // covered or motion-blurred disc's above-threshold core is not 3 times longer than wide.
+    // Skipping them before refinement keeps whole-image searches cheap.
+    if (std::max(bb.width, bb.height) > 3 * std::min(bb.width, bb.height) + 2) continue;
     Blob blob;
     if (white) {
       // The refinement window plus kPatchExtra for the occluded-disc model (Refine).
