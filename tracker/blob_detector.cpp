@@ -80,10 +80,10 @@ void BlobDetector::Detect(const cv::Mat& bgr, cv::Rect roi, std::vector<Blob>* o
   // Whole-image search of white markers (acquisition, re-acquisition): screen first, then
   // detect only in the regions the screen keeps. The 3-channel threshold of a whole frame
   // costs half as much as decoding it; the screen is one pass of byte-wise maxima over the
-  // interleaved image ("any channel > T", a superset of "every channel > T") on 8 x 8 pixel
-  // tiles. Every above-threshold component lies in its tiles, so the regions (its tiles +
-  // kScreenMargin) give the same binary blobs, contours and refinement windows as the whole
-  // image.
+  // interleaved image ("any channel > T") on 8 x 8 pixel tiles, then the exact test ("every
+  // channel > T" for some pixel) on the few tiles that pass. Every above-threshold component
+  // lies in its tiles, so the regions (its tiles + kScreenMargin) give the same binary blobs,
+  // contours and refinement windows as the whole image.
   if (options_.marker == MarkerKind::kWhite && roi == image && bgr.isContinuous() &&
       bgr.cols % kTile == 0 && bgr.rows % kTile == 0 && bgr.cols >= 8 * kTile) {
     // Per band of kTile rows, the byte-wise maximum of its rows (interleaved B, G, R); a tile
@@ -108,7 +108,14 @@ void BlobDetector::Detect(const cv::Mat& bgr, cv::Rect roi, std::vector<Blob>* o
         const uchar* q = m + 3 * kTile * tx;
         uchar peak = 0;
         for (int k = 0; k < 3 * kTile; ++k) peak = std::max(peak, q[k]);
-        out_row[tx] = peak > t ? 255 : 0;
+        // Any byte above T: check the exact criterion (one pixel with every channel above T)
+        // on this tile only; coloured clothing bright in one channel drops out here.
+        bool hit = false;
+        for (int r = 0; r < kTile && peak > t && !hit; ++r) {
+          const uchar* p = flat.ptr<uchar>(band * kTile + r) + 3 * kTile * tx;
+          for (int k = 0; k < kTile && !hit; ++k, p += 3) hit = std::min(p[0], std::min(p[1], p[2])) > t;
+        }
+        out_row[tx] = hit ? 255 : 0;
       }
     }
     contours_.clear();
