@@ -25,7 +25,7 @@ sagitta_add_library(synth
   DEPS sagitta_core ${OpenCV_LIBS})
 
 sagitta_add_test(synth unit
-  SOURCES gait_model_test.cpp camera_model_test.cpp scene_test.cpp grf_test.cpp
+  SOURCES gait_model_test.cpp camera_model_test.cpp scene_test.cpp grf_test.cpp walk_test.cpp
   DEPS sagitta_synth)
 
 # End-to-end checks of rendered datasets, one executable per fixture (synth_test.cpp compiled
