@@ -17,6 +17,8 @@ constexpr int kPatchExtra = 4;
 // a refinement window reaches beyond a marker's binary blob.
 constexpr int kTile = 8;
 constexpr int kScreenMargin = 16;
+// Regions at least this large (px^2) are screened; smaller ones are searched directly.
+constexpr int kScreenMinArea = 96 * 96;
 }  // namespace
 
 void BlobDetectorOptions::Check() const {
@@ -77,30 +79,33 @@ void BlobDetector::Detect(const cv::Mat& bgr, cv::Rect roi, std::vector<Blob>* o
   const cv::Rect image(0, 0, bgr.cols, bgr.rows);
   roi &= image;
   if (roi.width < 3 || roi.height < 3) return;
-  // Whole-image search of white markers (acquisition, re-acquisition): screen first, then
-  // detect only in the regions the screen keeps. The 3-channel threshold of a whole frame
-  // costs half as much as decoding it; the screen is one pass of byte-wise maxima over the
-  // interleaved image ("any channel > T") on 8 x 8 pixel tiles, then the exact test ("every
-  // channel > T" for some pixel) on the few tiles that pass. Every above-threshold component
-  // lies in its tiles, so the regions (its tiles + kScreenMargin) give the same binary blobs,
-  // contours and refinement windows as the whole image.
-  if (options_.marker == MarkerKind::kWhite && roi == image && bgr.isContinuous() &&
-      bgr.cols % kTile == 0 && bgr.rows % kTile == 0 && bgr.cols >= 8 * kTile) {
-    // Per band of kTile rows, the byte-wise maximum of its rows (interleaved B, G, R); a tile
-    // of kTile x kTile pixels is kept when any of its bytes exceeds T.
+  // White markers in a large region (the whole image during acquisition and re-acquisition,
+  // merged search windows): screen first, then detect only where the screen keeps. A 3-channel
+  // threshold of a whole frame costs half as much as decoding it, tracing contours over the
+  // nearly empty result as much again; the screen is one pass of byte-wise maxima over the
+  // interleaved image ("any channel > T") on 8 x 8 pixel tiles of the image grid, then the exact
+  // test ("every channel > T" for some pixel) on the few tiles that pass. Every above-threshold
+  // component lies in its tiles, so the regions (its tiles + kScreenMargin, within `roi`) give
+  // the same binary blobs, contours and refinement windows as `roi` itself.
+  const int x0 = roi.x / kTile * kTile, y0 = roi.y / kTile * kTile;
+  const int x1 = (roi.br().x + kTile - 1) / kTile * kTile;
+  const int y1 = (roi.br().y + kTile - 1) / kTile * kTile;
+  if (options_.marker == MarkerKind::kWhite && bgr.isContinuous() &&
+      roi.area() >= kScreenMinArea && x1 <= bgr.cols && y1 <= bgr.rows) {
     const cv::Mat flat = bgr.reshape(1, bgr.rows);
-    const int bands = bgr.rows / kTile, tiles_x = bgr.cols / kTile;
+    const int bands = (y1 - y0) / kTile, tiles_x = (x1 - x0) / kTile;
     tiles_.create(bands, tiles_x, CV_8UC1);
     const uchar t = cv::saturate_cast<uchar>(std::floor(options_.threshold));
-    const int row_bytes = flat.cols;
+    const int row_bytes = 3 * (x1 - x0);
     screen_.create(1, row_bytes, CV_8UC1);
     uchar* m = screen_.ptr<uchar>(0);
     for (int band = 0; band < bands; ++band) {
       // Plain loops (the compiler vectorises them): per-row library calls would cost more
       // than the arithmetic.
-      std::copy_n(flat.ptr<uchar>(band * kTile), row_bytes, m);
+      const int y = y0 + band * kTile;
+      std::copy_n(flat.ptr<uchar>(y) + 3 * x0, row_bytes, m);
       for (int r = 1; r < kTile; ++r) {
-        const uchar* row = flat.ptr<uchar>(band * kTile + r);
+        const uchar* row = flat.ptr<uchar>(y + r) + 3 * x0;
         for (int x = 0; x < row_bytes; ++x) m[x] = std::max(m[x], row[x]);
       }
       uchar* out_row = tiles_.ptr<uchar>(band);
@@ -112,7 +117,7 @@ void BlobDetector::Detect(const cv::Mat& bgr, cv::Rect roi, std::vector<Blob>* o
         // on this tile only; coloured clothing bright in one channel drops out here.
         bool hit = false;
         for (int r = 0; r < kTile && peak > t && !hit; ++r) {
-          const uchar* p = flat.ptr<uchar>(band * kTile + r) + 3 * kTile * tx;
+          const uchar* p = flat.ptr<uchar>(y + r) + 3 * (x0 + kTile * tx);
           for (int k = 0; k < kTile && !hit; ++k, p += 3) hit = std::min(p[0], std::min(p[1], p[2])) > t;
         }
         out_row[tx] = hit ? 255 : 0;
@@ -122,10 +127,11 @@ void BlobDetector::Detect(const cv::Mat& bgr, cv::Rect roi, std::vector<Blob>* o
     cv::findContours(tiles_, contours_, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
     std::vector<cv::Rect> regions;
     for (const auto& c : contours_) {
-      const cv::Rect t = cv::boundingRect(c);
-      regions.push_back(cv::Rect(t.x * kTile - kScreenMargin, t.y * kTile - kScreenMargin,
-                                 t.width * kTile + 2 * kScreenMargin,
-                                 t.height * kTile + 2 * kScreenMargin) & image);
+      const cv::Rect tr = cv::boundingRect(c);
+      const cv::Rect r = cv::Rect(x0 + tr.x * kTile - kScreenMargin, y0 + tr.y * kTile - kScreenMargin,
+                                  tr.width * kTile + 2 * kScreenMargin,
+                                  tr.height * kTile + 2 * kScreenMargin) & roi;
+      if (r.area() > 0) regions.push_back(r);
     }
     for (bool merged = true; merged;) {  // overlapping regions would cut a blob in two
       merged = false;
@@ -137,13 +143,13 @@ void BlobDetector::Detect(const cv::Mat& bgr, cv::Rect roi, std::vector<Blob>* o
             merged = true;
           }
     }
-    for (const cv::Rect& r : regions) DetectIn(bgr, r, /*image_edges_only=*/true, out);
+    for (const cv::Rect& r : regions) DetectIn(bgr, r, roi, out);
     return;
   }
-  DetectIn(bgr, roi, roi == image, out);
+  DetectIn(bgr, roi, roi, out);
 }
 
-void BlobDetector::DetectIn(const cv::Mat& bgr, cv::Rect roi, bool image_edges_only,
+void BlobDetector::DetectIn(const cv::Mat& bgr, cv::Rect roi, cv::Rect outer,
                             std::vector<Blob>* out) {
   const bool white = options_.marker == MarkerKind::kWhite;
   if (white) {
@@ -182,13 +188,14 @@ void BlobDetector::DetectIn(const cv::Mat& bgr, cv::Rect roi, bool image_edges_o
     if (blob.area_px < options_.min_area_px || blob.area_px > options_.max_area_px) continue;
     if (blob.circularity < options_.min_circularity) continue;
     if (blob.contrast < options_.min_contrast) continue;
-    if (image_edges_only) {
-      // A region of the whole-image search: its blobs never reach an inner region edge.
-      blob.touches_roi_border = false;
-    } else {
-      blob.touches_roi_border =
-          bb.x <= 0 || bb.y <= 0 || bb.br().x >= roi.width || bb.br().y >= roi.height;
-    }
+    // The blob may extend beyond the searched region where its edge is an edge of `outer`
+    // inside the image (a region's other edges are kScreenMargin beyond any blob; the image
+    // border cuts the marker itself, which the tracker measures).
+    blob.touches_roi_border =
+        (bb.x <= 0 && roi.x == outer.x && outer.x > 0) ||
+        (bb.y <= 0 && roi.y == outer.y && outer.y > 0) ||
+        (bb.br().x >= roi.width && roi.br().x == outer.br().x && outer.br().x < bgr.cols) ||
+        (bb.br().y >= roi.height && roi.br().y == outer.br().y && outer.br().y < bgr.rows);
     out->push_back(blob);
   }
 }

@@ -90,9 +90,10 @@ class BlobDetector {
   // Converts `roi` of `bgr` into the single-channel "marker-ness" image `dst`.
   void ToIntensity(const cv::Mat& bgr, cv::Rect roi, cv::Mat* dst);
   bool Refine(const cv::Mat& intensity, cv::Point offset, const cv::Rect& bbox, Blob* blob);
-  // Detection in `roi` (inside the image); blobs touching its edges are flagged
-  // touches_roi_border unless image_edges_only.
-  void DetectIn(const cv::Mat& bgr, cv::Rect roi, bool image_edges_only, std::vector<Blob>* out);
+  // Detection in `roi` (inside the image), a part of the searched region `outer`: blobs
+  // touching an edge of `roi` that is an edge of `outer` inside the image are flagged
+  // touches_roi_border.
+  void DetectIn(const cv::Mat& bgr, cv::Rect roi, cv::Rect outer, std::vector<Blob>* out);
 
   BlobDetectorOptions options_;
   cv::Mat intensity_, binary_, hsv_, mask_, local_bin_, screen_, tiles_;
