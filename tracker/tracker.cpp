@@ -293,19 +293,27 @@ class LegTracker {
         // and it says how much of the marker is hidden.
         const OccludedDiscFit fit =
             FitOccludedDisc(b, ref_edge_[i], cv::Rect(0, 0, image_.width, image_.height));
-        if (!fit.ok || fit.covered > opt_.max_covered_fraction ||
-            fit.outside > opt_.max_outside_fraction) {
+        // A disc mostly behind an edge cannot show most of the marker's area: such a fit is
+        // the model failing on an unoccluded blob (motion blur, compression), not an occluder,
+        // and the blob's centroid is kept.
+        const bool implausible = fit.ok && fit.outside == 0.0 &&
+                                 r_area > 1.0 - opt_.max_covered_fraction + 0.25 &&
+                                 fit.covered > opt_.max_covered_fraction;
+        if (!implausible && (!fit.ok || fit.covered > opt_.max_covered_fraction ||
+                             fit.outside > opt_.max_outside_fraction)) {
           ++lost_run_[i];
           out.flags.push_back(Cat("partly_hidden:", LandmarkName(kAllLandmarks[i]), "(area ",
                                   std::lround(100 * r_area), "%, covered ",
                                   std::lround(100 * fit.covered), "%)"));
           continue;
         }
-        centre = fit.center;
-        covered = fit.covered;
-        out.flags.push_back(Cat("partly_hidden_fit:", LandmarkName(kAllLandmarks[i]), "(area ",
-                                std::lround(100 * r_area), "%, covered ",
-                                std::lround(100 * covered), "%)"));
+        if (!implausible) {
+          centre = fit.center;
+          covered = fit.covered;
+        }
+        out.flags.push_back(Cat(implausible ? "occlusion_fit_rejected:" : "partly_hidden_fit:",
+                                LandmarkName(kAllLandmarks[i]), "(area ", std::lround(100 * r_area),
+                                "%, covered ", std::lround(100 * fit.covered), "%)"));
       }
       filter_[i].Correct(centre);
       lost_run_[i] = 0;
