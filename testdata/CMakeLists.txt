@@ -5,6 +5,8 @@
 #                    white markers, occlusion on, seed 1)
 #   synth_rtl_50fps: right to left, 50 fps, seed 2 (1280x720)
 #   synth_1080p:     1920x1080, 25 fps, seed 3 (left to right)
+#   synth_seed5:     1280x720, 25 fps, seed 5 (left to right): the arm covers the trochanter
+#                    30-40 % in several frames (tracker partial-occlusion case)
 if(SAGITTA_BUILD_TESTS)
   add_test(NAME testdata/synth_default
     COMMAND sagitta synth --out ${PROJECT_BINARY_DIR}/testdata/synth_default)
@@ -19,4 +21,8 @@ if(SAGITTA_BUILD_TESTS)
     COMMAND sagitta synth --out ${PROJECT_BINARY_DIR}/testdata/synth_1080p
             --width 1920 --height 1080 --seed 3)
   set_tests_properties(testdata/synth_1080p PROPERTIES FIXTURES_SETUP synth_1080p TIMEOUT 180)
+
+  add_test(NAME testdata/synth_seed5
+    COMMAND sagitta synth --out ${PROJECT_BINARY_DIR}/testdata/synth_seed5 --seed 5 --no-calib)
+  set_tests_properties(testdata/synth_seed5 PROPERTIES FIXTURES_SETUP synth_seed5 TIMEOUT 120)
 endif()

@@ -10,7 +10,7 @@ sagitta_add_test(tracker unit
           tracker_test.cpp
   DEPS sagitta_tracker)
 # The issue's numbers on the synth clips: one executable per fixture (the helper takes one).
-foreach(fixture synth_default synth_rtl_50fps synth_1080p)
+foreach(fixture synth_default synth_rtl_50fps synth_1080p synth_seed5)
   sagitta_add_test(tracker ${fixture} SOURCES tracker_synth_test.cpp DEPS sagitta_tracker
     FIXTURES ${fixture})
   if(SAGITTA_BUILD_TESTS)
