@@ -56,11 +56,13 @@ struct TrackOptions {
   // at most max_outside_fraction; else `lost` (flag partly_hidden). The fitted edge lies ~0.1 of
   // the disc inside the geometric edge (the video's blur and half-resolution chroma darken the
   // marker next to a limb), so 0.55 stands for ~0.45 geometrically covered: short of half, the
-  // renderer's visibility limit, with a margin.
+  // renderer's visibility limit, with a margin. The part outside the image is geometric but
+  // rests on the fitted centre (~0.4 px off for a 3 px radius marker: +-0.1 of the disc), hence
+  // 0.35 there. (`covered` includes the part outside.)
   double min_fit_area_ratio = 0.55;
   double partial_area_ratio = 0.85;
   double max_covered_fraction = 0.55;
-  double max_outside_fraction = 0.45;
+  double max_outside_fraction = 0.35;
   // While a marker has been lost for >= 2 frames (hidden, or out of the view), the whole frame
   // is searched once every reacquire_every output frames; in between only the windows around
   // the predictions, at most max_window_fraction of the image's larger side in radius.
