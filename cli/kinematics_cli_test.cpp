@@ -1,5 +1,6 @@
 // `sagitta kinematics` end to end: Winter's Table A.1 with a column map, the files and their
 // columns, and bad input (exit 3 with one line naming the problem).
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -116,6 +117,44 @@ TEST(KinematicsCli, BadInputExitsThreeWithOneLine) {
   EXPECT_FALSE(fs::exists(d / "o3" / "kinematics.json"));  // no half-written output
   // Missing required option: usage error.
   EXPECT_EQ(RunSagitta("kinematics " + kA1 + " --out " + (d / "o6").string()).code, 2);
+}
+
+// Winter's own processing through the executable (--cutoff 6 --cutoff-per-pass --derivatives
+// central_difference --no-fit): the thigh and leg CM accelerations reproduce Table A.3 inside the
+// trial (frames 16-91, away from the ends where Winter had data beyond it) to his print rounding
+// (0.1 m/s^2 steps); the corrected 6 Hz design with spline derivatives is ~0.7 m/s^2 RMS off there.
+// kinematics.json records the processing.
+TEST(KinematicsCli, WintersProcessingReproducesTableA3Accelerations) {
+  const fs::path d = Scratch("winter_processing");
+  const fs::path out = d / "out";
+  const auto r = RunSagitta("kinematics " + kA1 + " --map " + kMap + " --subject " + WriteSubject(d).string() +
+                            " --cutoff 6 --cutoff-per-pass --derivatives central_difference --no-fit --out " +
+                            out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  nlohmann::json j;
+  std::ifstream(out / "kinematics.json") >> j;
+  EXPECT_EQ(j["processing"]["derivative_method"], "central_difference");
+  EXPECT_EQ(j["processing"]["double_pass_correction"], false);
+  CsvReadOptions o;
+  o.require_frame = true;
+  const TimeSeries seg = ReadTimeSeriesCsv(out / "segments.csv", o);
+  CsvReadOptions wo;
+  wo.text_suffixes = {"state"};
+  const TimeSeries a3 = ReadTimeSeriesCsv(
+      std::string(SAGITTA_TESTDATA_DIR) + "/winter/winter_A3_segment_linear_angular_kinematics.flat.csv", wo);
+  ASSERT_EQ(seg.rows(), a3.rows());
+  for (const char* c : {"thigh_com_ax_mps2", "thigh_com_ay_mps2", "leg_com_ax_mps2", "leg_com_ay_mps2"}) {
+    const std::vector<double> got = seg.Column(c), want = a3.Column(c);
+    double ss = 0;
+    for (std::size_t i = 15; i < 91; ++i) ss += (got[i] - want[i]) * (got[i] - want[i]);
+    EXPECT_LE(std::sqrt(ss / 76), 0.15) << c;
+  }
+  const auto bad = RunSagitta("kinematics " + kA1 + " --map " + kMap + " --subject " + WriteSubject(d).string() +
+                              " --derivatives finite --out " + (d / "bad").string());
+  EXPECT_EQ(bad.code, 3) << bad.output;
+  EXPECT_EQ(Lines(bad.output), 1) << bad.output;
+  EXPECT_NE(bad.output.find("--derivatives"), std::string::npos) << bad.output;
+  EXPECT_FALSE(fs::exists(d / "bad" / "kinematics.json"));
 }
 
 }  // namespace

@@ -18,9 +18,10 @@ namespace {
 
 struct KinematicsArgs {
   std::string landmarks, calib, subject, out, map, forces;
-  std::string walking_direction = "auto", anthropometry = "winter2009";
+  std::string walking_direction = "auto", anthropometry = "winter2009", derivatives = "spline";
   double cutoff_hz = 0.0, min_cutoff_hz = 2.0, max_cutoff_hz = 8.0;
   bool fit = true;
+  bool cutoff_per_pass = false;
 };
 
 void Run(const KinematicsArgs& a) {
@@ -31,6 +32,9 @@ void Run(const KinematicsArgs& a) {
   o.walking_direction = a.walking_direction;
   o.anthropometry = ParseAnthropometricTable(a.anthropometry);
   o.consistent_fit = a.fit;
+  o.derivatives = ParseDerivativeMethod(a.derivatives, "--derivatives");
+  o.filter.double_pass_correction = !a.cutoff_per_pass;
+  o.residual.filter.double_pass_correction = !a.cutoff_per_pass;
   o.Check();
 
   const ColumnMap map = a.map.empty() ? ColumnMap{} : ColumnMap::Parse(a.map);
@@ -85,6 +89,12 @@ void AddKinematicsCommand(CLI::App& root) {
   cmd->add_option("--max-cutoff", args->max_cutoff_hz, "upper clamp of residual-analysis cut-offs, Hz");
   cmd->add_option("--walking-direction", args->walking_direction, "auto | left_to_right | right_to_left");
   cmd->add_option("--anthropometry", args->anthropometry, "winter2009 | winter_appendix_a");
+  cmd->add_option("--derivatives", args->derivatives,
+                  "spline (analytic cubic-spline derivatives, default) | central_difference (Winter's "
+                  "three-point differences; run ends from the spline)");
+  cmd->add_flag("--cutoff-per-pass", args->cutoff_per_pass,
+                "the cut-off is -3 dB of each filter pass (Winter's Appendix A design, no double-pass "
+                "correction) instead of -3 dB of the whole zero-lag filter");
   cmd->add_flag("--fit,!--no-fit", args->fit,
                 "apply the kinematically consistent fit to the outputs (default; --no-fit: outputs are the "
                 "filtered markers, the fit's lengths and residual RMS are still reported in kinematics.json)");

@@ -6,9 +6,13 @@
 // The validation configuration (WinterProcessingOptions) is Winter's published processing, set
 // explicitly here so that changes of the kinematics' defaults do not move these figures: every
 // coordinate filtered at Winter's 6 Hz with his design (6 Hz per pass, no double-pass correction:
-// kinematics/winter_test.cpp shows it reproduces his Table A.2 from A.1 to print rounding), the
-// product's default end padding (Burg prediction, order 12, chosen on ends that are not this
-// trial's), markers not made rigid (Winter's A.5 came from filtered markers), not-a-knot splines.
+// kinematics/winter_test.cpp shows it reproduces his Table A.2 from A.1 to print rounding), his
+// derivatives (three-point central differences of the filtered positions: the data README shows
+// A.2's vx, ax are exactly that; the two end frames, where Winter had data beyond the trial, take
+// the spline's), the product's default end padding (Burg prediction, order 12, chosen on ends
+// that are not this trial's), markers not made rigid (Winter's A.5 came from filtered markers).
+// The CLI equivalent: `sagitta kinematics ... --cutoff 6 --cutoff-per-pass
+// --derivatives central_difference --no-fit`.
 #include <cmath>
 #include <algorithm>
 #include <cstdio>
@@ -133,71 +137,37 @@ KinematicsOptions WinterProcessingOptions() {
   ko.filter.prediction_order = 12;
   ko.filter.pad_samples = 0;                  // automatic: 3 fs / fc
   ko.residual.filter = ko.filter;             // (not used: the cut-off is given)
-  ko.spline_boundary = SplineBoundary::kNotAKnot;
+  ko.spline_boundary = SplineBoundary::kNotAKnot;  // (the derivatives at the two end frames)
+  ko.derivatives = DerivativeMethod::kCentralDifference;  // Winter's A.2/A.3 derivatives
   ko.consistent_fit = false;                  // Winter's A.5 came from the filtered markers
   ko.report_consistent_fit = false;
   ko.walking_direction = "left_to_right";
   return ko;
 }
 
-// The curves that meet the bar with Winter's processing (all but hip Rx, whose r is 0.9949).
-const std::vector<std::string> kMeetWinterProcessing = {
-    "foot_ankle_Rx_N",     "foot_ankle_Ry_N",    "foot_ankle_moment_Nm", "leg_knee_Rx_N",
-    "leg_knee_Ry_N",       "leg_knee_moment_Nm", "thigh_hip_Ry_N",       "thigh_hip_moment_Nm",
-    "ankle_muscle_power_W", "knee_muscle_power_W", "hip_muscle_power_W"};
-
-TEST(WinterPipeline, TableA5A7AllFramesWinterProcessing) {
+TEST(WinterPipeline, AllTwelveCurvesMeetTheBarWithWintersProcessing) {
   DynamicsResult r;
   const DynamicsOptions dopt = WinterDynamicsOptions();
   const std::vector<Row> rows = RunWinter(WinterProcessingOptions(), dopt, &r);
-  Print("Winter A.1 -> kinematics (Winter's processing: 6 Hz per pass, prediction pad, no fit) -> dynamics "
-        "vs A.5 (106 frames) / A.7 (frames 2-70)", rows);
+  Print("Winter A.1 -> kinematics (Winter's processing: 6 Hz per pass, central differences, prediction "
+        "pad, no fit) -> dynamics vs A.5 (106 frames) / A.7 (frames 2-70)", rows);
   std::printf("  NE vs multibody: max force diff %.3g N, moment diff %.3g Nm (rel %.3g)\n",
               r.ne_mb_max_force_diff_N, r.ne_mb_max_moment_diff_Nm, r.ne_mb_max_rel_diff);
-  ASSERT_TRUE(r.forward_run);
-  std::printf("  forward (%s): max |angle error| ankle %.3f knee %.3f hip %.3f deg\n",
-              r.forward_note.c_str(), r.forward.max_abs_error_deg[0],
-              r.forward.max_abs_error_deg[1], r.forward.max_abs_error_deg[2]);
-  std::printf("  forward, re-set every %.2f s: max |angle error| ankle %.3f knee %.3f hip %.3f deg\n",
-              dopt.forward_window_s, r.forward_window_max_error_deg[0],
-              r.forward_window_max_error_deg[1], r.forward_window_max_error_deg[2]);
-  ExpectBar(rows, kMeetWinterProcessing);
-  // Hip Rx: its RMS meets the bar (4.0%); its r (0.9949) is checked in the disabled test below.
-  EXPECT_LE(rows[6].a.rms_frac(), 0.05) << rows[6].name;
-}
-
-// All 12 at the bar with Winter's processing. DISABLED: hip Rx r = 0.9949 < 0.995
-// (RMS 4.03% meets it); its error is at the ends (frames 1 and 102-106: -16 N ... +14 N, 1.1 N RMS
-// inside), where A.3's thigh/leg/foot accelerations were computed by Winter from data beyond the
-// trial. The remaining interior difference is the derivative method (see the next test).
-TEST(WinterPipeline, DISABLED_AllTwelveCurvesMeetTheBarWinterProcessing) {
-  ExpectBar(RunWinter(WinterProcessingOptions(), WinterDynamicsOptions()), {});
-}
-
-// Diagnosis, not a product configuration: Winter's accelerations are central second differences
-// of his filtered positions (README: A.2's ax = central differences of A.2's x), the pipeline's
-// are the analytic second derivatives of a cubic spline (1.7% above the true value for a 5 Hz
-// component at 70 Hz, central differences 1.7% below). Replacing, after the kinematics, the
-// interior CM accelerations / velocities and angular accelerations / velocities by Winter's
-// central differences of the same positions and angles (ends: spline) brings all 12 curves
-// within the bar: the remaining gap is that method difference, not the dynamics or the padding.
-// The kinematics stage has no central-difference option (kinematics.cpp, another helper's file).
-TEST(WinterPipeline, WintersCentralDifferencesMeetTheBarOnAllTwelve) {
-  auto central_differences = [](KinematicsResult* k) {
-    const double dt = (k->time_s.back() - k->time_s.front()) / static_cast<double>(k->time_s.size() - 1);
-    for (auto& [name, s] : k->segments) {
-      for (std::size_t i = 1; i + 1 < s.angle_rad.size(); ++i) {
-        s.omega_radps[i] = (s.angle_rad[i + 1] - s.angle_rad[i - 1]) / (2 * dt);
-        s.alpha_radps2[i] = (s.angle_rad[i + 1] - 2 * s.angle_rad[i] + s.angle_rad[i - 1]) / (dt * dt);
-        s.com_v_mps[i] = (s.com_m[i + 1] - s.com_m[i - 1]) / (2 * dt);
-        s.com_a_mps2[i] = (s.com_m[i + 1] - 2 * s.com_m[i] + s.com_m[i - 1]) / (dt * dt);
-      }
-    }
-  };
-  const std::vector<Row> rows =
-      RunWinter(WinterProcessingOptions(), WinterDynamicsOptions(), nullptr, central_differences);
-  Print("the same with Winter's central differences for the interior derivatives (diagnosis)", rows);
   ExpectBar(rows, {});
+}
+
+// The derivative method is what separates the spline derivatives from Winter's at the bar: with
+// the same filter but the pipeline's default spline derivatives (1.7% above the true second
+// derivative of a 5 Hz component at 70 Hz, Winter's central differences 1.7% below), hip Rx
+// misses it (r 0.9949). Printed for docs/dynamics.md; the curves that pass are guarded.
+TEST(WinterPipeline, WintersFilterWithSplineDerivatives) {
+  KinematicsOptions ko = WinterProcessingOptions();
+  ko.derivatives = DerivativeMethod::kSpline;
+  const std::vector<Row> rows = RunWinter(ko, WinterDynamicsOptions());
+  Print("Winter's filter, spline derivatives", rows);
+  ExpectBar(rows, {"foot_ankle_Rx_N", "foot_ankle_Ry_N", "foot_ankle_moment_Nm", "leg_knee_Rx_N",
+                   "leg_knee_Ry_N", "leg_knee_moment_Nm", "thigh_hip_Ry_N", "thigh_hip_moment_Nm",
+                   "ankle_muscle_power_W", "knee_muscle_power_W", "hip_muscle_power_W"});
 }
 
 // The same trial through sagitta's own processing (not Winter's): residual-analysis cut-off per
@@ -209,6 +179,7 @@ TEST(WinterPipeline, TableA5A7AllFramesSagittaProcessing) {
   ko.cutoff_hz = 0.0;  // residual analysis per coordinate, clamped to [2, 8] Hz
   ko.filter.double_pass_correction = true;
   ko.residual.filter = ko.filter;
+  ko.derivatives = DerivativeMethod::kSpline;  // the pipeline's default
   const std::vector<Row> rows = RunWinter(ko, WinterDynamicsOptions());
   Print("residual-analysis cut-offs (corrected design), prediction pad, no fit", rows);
   ExpectBar(rows, {"foot_ankle_Rx_N", "foot_ankle_Ry_N", "foot_ankle_moment_Nm", "leg_knee_Rx_N",

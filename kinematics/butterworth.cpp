@@ -13,6 +13,21 @@
 
 namespace sagitta {
 
+const char* PadModeName(PadMode m) {
+  switch (m) {
+    case PadMode::kReflectOdd:
+      return "reflect_odd";
+    case PadMode::kReflectOddQuadratic:
+      return "reflect_odd_quadratic";
+    case PadMode::kNone:
+      return "none";
+    case PadMode::kPredict:
+      return "predict";
+  }
+  SAGITTA_CHECK(false, "unknown PadMode");
+  return "";
+}
+
 void ButterworthOptions::Check() const {
   SAGITTA_CHECK_OPTION(std::isfinite(cutoff_hz) && cutoff_hz > 0.0, "cutoff_hz", cutoff_hz, "> 0");
   SAGITTA_CHECK_OPTION(pad_samples >= 0, "pad_samples", pad_samples, ">= 0 (0 = automatic)");

@@ -41,6 +41,9 @@ enum class PadMode {
   kPredict,
 };
 
+// "reflect_odd", "reflect_odd_quadratic", "none", "predict" (kinematics.json spelling).
+const char* PadModeName(PadMode m);
+
 struct ButterworthOptions {
   // Requested -3 dB cut-off of the whole (double-pass) filter, Hz. Must be > 0 and < Nyquist.
   double cutoff_hz = 6.0;

@@ -45,28 +45,9 @@ double Median(std::vector<double> v) {
   return m;
 }
 
-// Position, velocity, acceleration of one coordinate at the sample times, from cubic splines of
-// each finite run (never across a gap).
-struct Derivs {
-  std::vector<double> p, v, a;
-};
-Derivs SplineDerivatives(const std::vector<double>& x, const std::vector<double>& t, SplineBoundary bc) {
-  Derivs d{x, std::vector<double>(x.size(), kNaN), std::vector<double>(x.size(), kNaN)};
-  for (const IndexRange& r : FiniteRuns(x)) {
-    if (r.size() < 2) continue;
-    const CubicSpline s(std::span<const double>(t).subspan(r.begin, r.size()),
-                        std::span<const double>(x).subspan(r.begin, r.size()), {bc, 0.0, 0.0});
-    for (std::size_t k = r.begin; k < r.end; ++k) {
-      d.v[k] = s.FirstDerivative(t[k]);
-      d.a[k] = s.SecondDerivative(t[k]);
-    }
-  }
-  return d;
-}
-
 // Named point trajectories (canonical landmarks; far_* when given) with derivatives.
 struct PointTraj {
-  Derivs x, y;
+  Derivatives x, y;
 };
 
 }  // namespace
@@ -83,6 +64,8 @@ void KinematicsOptions::Check() const {
                        "walking_direction", walking_direction, "auto, left_to_right or right_to_left");
   SAGITTA_CHECK_OPTION(force_threshold_n > 0.0, "force_threshold_n", force_threshold_n, "> 0");
   SAGITTA_CHECK_OPTION(cycle_points >= 2, "cycle_points", cycle_points, ">= 2");
+  SAGITTA_CHECK_OPTION(spline_boundary != SplineBoundary::kClamped, "spline_boundary", "clamped",
+                       "not_a_knot or natural (no end slopes to clamp to)");
   residual.Check();
   ButterworthOptions f = filter;
   f.cutoff_hz = 1.0;
@@ -305,6 +288,10 @@ KinematicsResult ComputeKinematics(const LandmarkTable& input_m_lab, const Subje
                          " dt)"));
   }
   r.sample_rate_hz = 1.0 / dt;
+  r.double_pass_correction = options.filter.double_pass_correction;
+  r.pad_mode = PadModeName(options.filter.pad);
+  r.derivative_method = DerivativeMethodName(options.derivatives);
+  r.spline_boundary = SplineBoundaryName(options.spline_boundary);
 
   // Walking direction from the trochanter's mean x velocity (any landmark if none).
   LandmarkTable walk = input_m_lab;
@@ -433,13 +420,15 @@ KinematicsResult ComputeKinematics(const LandmarkTable& input_m_lab, const Subje
 #endif
   }
 
-  // Derivatives of every point from splines of the (filtered, consistent) positions.
+  // Derivatives of every point (options.derivatives) of the (filtered, consistent) positions.
   std::map<std::string, PointTraj> pts;
   for (Landmark l : kAllLandmarks) {
     if (!r.landmarks_m.Present(l)) continue;
     PointTraj p;
-    p.x = SplineDerivatives(r.landmarks_m.x[LandmarkIndex(l)], grid, options.spline_boundary);
-    p.y = SplineDerivatives(r.landmarks_m.y[LandmarkIndex(l)], grid, options.spline_boundary);
+    p.x = ComputeDerivatives(r.landmarks_m.x[LandmarkIndex(l)], grid, options.derivatives,
+                             options.spline_boundary);
+    p.y = ComputeDerivatives(r.landmarks_m.y[LandmarkIndex(l)], grid, options.derivatives,
+                             options.spline_boundary);
     pts[std::string(LandmarkName(l))] = std::move(p);
   }
 

@@ -26,6 +26,7 @@
 #include "core/time_series.h"
 #include "kinematics/anthropometry.h"
 #include "kinematics/butterworth.h"
+#include "kinematics/derivatives.h"
 #include "kinematics/spline.h"
 
 namespace sagitta {
@@ -48,8 +49,14 @@ struct KinematicsOptions {
   // t_0 + i dt (dt = (t_last - t_0) / (n - 1)), the grid is used for filtering and derivatives
   // (e.g. Winter's times are rounded to ms); otherwise InputError (sampling must be uniform).
   double uniform_time_tolerance = 0.1;
-  // Spline end conditions for derivatives.
+  // Spline end conditions for derivatives (not_a_knot or natural; clamped has no end slopes to
+  // give and is refused by Check()).
   SplineBoundary spline_boundary = SplineBoundary::kNotAKnot;
+  // How velocities and accelerations of the (filtered, consistent) landmarks are computed
+  // (kinematics/derivatives.h): the cubic spline's analytic derivatives (default), or Winter's
+  // three-point central differences (for reproducing his Appendix A processing; the ends of each
+  // run then come from the spline).
+  DerivativeMethod derivatives = DerivativeMethod::kSpline;
   // Anthropometric fractions for segments the subject file does not define.
   AnthropometricTable anthropometry = AnthropometricTable::kWinter2009;
   // Walking direction: "auto" (from the trochanter's mean x velocity), "left_to_right",
@@ -140,6 +147,13 @@ struct KinematicsResult {
   // foot_angle_rad), when it ran.
   std::map<std::string, double> fitted_lengths_m;
   std::vector<CoordinateFilterInfo> filters;       // one per landmark coordinate present
+  // Processing settings recorded in kinematics.json "processing": the filter design (the cut-off
+  // is -3 dB of the double pass when true, of each pass when false), the end padding, the
+  // derivative method and spline end condition.
+  bool double_pass_correction = true;
+  std::string pad_mode;
+  std::string derivative_method;
+  std::string spline_boundary;
   std::map<std::string, SegmentModel> model;       // segments computed
   std::map<std::string, SegmentKinematics> segments;  // same keys as model
   std::vector<MissingSegment> missing;             // segments not computed, with why

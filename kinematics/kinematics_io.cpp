@@ -170,6 +170,10 @@ void WriteKinematicsDir(const std::filesystem::path& dir, const KinematicsResult
     cut[f.column] = c;
   }
   j["filters"] = cut;
+  j["processing"] = {{"double_pass_correction", r.double_pass_correction},
+                     {"pad_mode", r.pad_mode},
+                     {"derivative_method", r.derivative_method},
+                     {"spline_boundary", r.spline_boundary}};
   nlohmann::json model = nlohmann::json::object();
   for (const std::string& s : segs) {
     const SegmentModel& m = r.model.at(s);
@@ -243,6 +247,13 @@ KinematicsResult ReadKinematicsDir(const std::filesystem::path& dir) {
         r.biomodel_absent.push_back({need(m, "segment", "biomodel.absent[].").get<std::string>(),
                                      need(m, "reason", "biomodel.absent[].").get<std::string>()});
       }
+    }
+    if (j.contains("processing")) {  // optional: directories written before it existed
+      const nlohmann::json& pr = j["processing"];
+      r.double_pass_correction = need(pr, "double_pass_correction", "processing.").get<bool>();
+      r.pad_mode = need(pr, "pad_mode", "processing.").get<std::string>();
+      r.derivative_method = need(pr, "derivative_method", "processing.").get<std::string>();
+      r.spline_boundary = need(pr, "spline_boundary", "processing.").get<std::string>();
     }
     for (const auto& m : need(j, "missing_segments", "")) {
       r.missing.push_back({need(m, "segment", "missing_segments[].").get<std::string>(),

@@ -10,6 +10,19 @@
 
 namespace sagitta {
 
+const char* SplineBoundaryName(SplineBoundary b) {
+  switch (b) {
+    case SplineBoundary::kNotAKnot:
+      return "not_a_knot";
+    case SplineBoundary::kNatural:
+      return "natural";
+    case SplineBoundary::kClamped:
+      return "clamped";
+  }
+  SAGITTA_CHECK(false, "unknown SplineBoundary");
+  return "";
+}
+
 // Second-derivative (moment) formulation: on [t_i, t_i+1] with A = (t_i+1 - t)/h, B = 1 - A,
 //   y = A y_i + B y_i+1 + ((A^3 - A) M_i + (B^3 - B) M_i+1) h^2 / 6.
 // C1 continuity at the interior knots gives a tridiagonal system in M; the not-a-knot rows add one

@@ -22,6 +22,9 @@ enum class SplineBoundary {
   kClamped,
 };
 
+// "not_a_knot", "natural", "clamped" (kinematics.json spelling).
+const char* SplineBoundaryName(SplineBoundary b);
+
 class CubicSpline {
  public:
   struct Options {
