@@ -192,7 +192,7 @@ TEST(WinterPipeline, TableA5A7AllFramesWinterProcessingConsistentFit) {
   KinematicsResult kin;
   const std::vector<Row> rows = RunWinter(ko, WinterDynamicsOptions(), nullptr,
                                           [&kin](KinematicsResult* k) { kin = *k; });
-  if (!kin.consistent_fitted) GTEST_SKIP() << "consistent fit not available: " << kin.consistent_fit_note;
+  ASSERT_TRUE(kin.consistent_fitted) << kin.consistent_fit_note;
   Print("Winter's processing + consistent fit applied", rows);
   ExpectBar(rows, {"foot_ankle_Rx_N", "foot_ankle_Ry_N", "foot_ankle_moment_Nm", "leg_knee_Ry_N",
                    "leg_knee_moment_Nm", "thigh_hip_Ry_N", "ankle_muscle_power_W"});

@@ -10,9 +10,7 @@
 #include "core/error.h"
 #include "core/finite_runs.h"
 
-#if SAGITTA_HAVE_CONSISTENT_FIT
 #include "kinematics/consistent_fit.h"
-#endif
 
 namespace sagitta {
 
@@ -362,7 +360,6 @@ KinematicsResult ComputeKinematics(const LandmarkTable& input_m_lab, const Subje
   r.consistent_fit_note = "not requested";
   r.biomodel = "none: the consistent fit was not requested";
   if (options.consistent_fit || options.report_consistent_fit) {
-#if SAGITTA_HAVE_CONSISTENT_FIT
     bool all = true;
     for (Landmark l : kAllLandmarks) all = all && r.landmarks_m.Present(l);
     if (!all) {
@@ -415,9 +412,6 @@ KinematicsResult ComputeKinematics(const LandmarkTable& input_m_lab, const Subje
              "the model is ½HAT + near leg, as in the method paper"});
       }
     }
-#else
-    r.consistent_fit_note = "not run: this build has no consistent-fit module";
-#endif
   }
 
   // Derivatives of every point (options.derivatives) of the (filtered, consistent) positions.
