@@ -175,10 +175,10 @@ class LegTracker {
   }
 
   StepResult Update(const std::vector<Blob>& all_candidates) {
-    std::vector<Blob> cand;
+    std::vector<const Blob*> cand;  // into all_candidates (no copies of boundaries, patches)
     for (const Blob& b : all_candidates) {
       if (b.touches_roi_border || IsStatic(b.center, statics_, opt_.static_radius_px)) continue;
-      cand.push_back(b);
+      cand.push_back(&b);
     }
     const int n = kNumLandmarks, m = static_cast<int>(cand.size());
     // Costs: squared Mahalanobis distance inside the gate; each marker has a dummy column
@@ -186,7 +186,7 @@ class LegTracker {
     std::vector<double> d2(static_cast<size_t>(n) * std::max(m, 1), kUnassignedCost);
     for (int i = 0; i < n; ++i)
       for (int j = 0; j < m; ++j) {
-        const double v = filter_[i].Mahalanobis2(cand[j].center);
+        const double v = filter_[i].Mahalanobis2(cand[j]->center);
         if (v <= opt_.gate_chi2) d2[i * m + j] = v;
       }
     std::vector<char> forbidden(d2.size(), 0);
@@ -213,7 +213,7 @@ class LegTracker {
       for (size_t s = 0; s < kSegments.size(); ++s) {
         const int a0 = kSegments[s][0], a1 = kSegments[s][1];
         if (assign[a0] < 0 || assign[a1] < 0) continue;
-        const double len = Dist(cand[assign[a0]].center, cand[assign[a1]].center);
+        const double len = Dist(cand[assign[a0]]->center, cand[assign[a1]]->center);
         const double dev =
             std::abs(len - ref_len_[s]) / (opt_.length_tolerance * ref_len_[s] + 3.0);
         if (dev > worst) {
@@ -224,7 +224,7 @@ class LegTracker {
       // Joint order down the leg (image y grows downwards).
       for (int i = kS; i < kM; ++i) {
         if (assign[i] < 0 || assign[i + 1] < 0) continue;
-        if (cand[assign[i]].center.y >= cand[assign[i + 1]].center.y) {
+        if (cand[assign[i]]->center.y >= cand[assign[i + 1]]->center.y) {
           const int w = d2[i * m + assign[i]] > d2[(i + 1) * m + assign[i + 1]] ? i : i + 1;
           if (worst_i < 0) worst_i = w;
         }
@@ -262,15 +262,15 @@ class LegTracker {
     for (int i = 0; i < n; ++i) {
       TrackedPoint& tp = out.points[i];
       const int j = assign[i];
-      if (j < 0 || cand[j].area_px < opt_.min_area_ratio * ref_area_[i]) {
+      if (j < 0 || cand[j]->area_px < opt_.min_area_ratio * ref_area_[i]) {
         ++lost_run_[i];
         if (j >= 0)
           out.flags.push_back(Cat("partly_hidden:", LandmarkName(kAllLandmarks[i]), "(area ",
-                                  std::lround(100 * cand[j].area_px / ref_area_[i]), "%)"));
+                                  std::lround(100 * cand[j]->area_px / ref_area_[i]), "%)"));
         else if (rejected[i]) out.flags.push_back(Cat("body_model_reject:", LandmarkName(kAllLandmarks[i])));
         continue;
       }
-      const Blob& b = cand[j];
+      const Blob& b = *cand[j];
       const double r_area = b.area_px / ref_area_[i];
       cv::Point2d centre = b.center;
       // A marker cut by the image edge is partly outside it.
@@ -600,25 +600,29 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
     const double reach = std::max(20.0, 0.06 * image.width);
     double sum_dx = 0;
     int matches = 0;
-    std::vector<Blob> prev = upto > 0 ? Moving(buf[0].blobs, statics, opt.static_radius_px)
-                                      : std::vector<Blob>{};
+    // Centres only: this runs on the whole buffer once per acquired frame.
+    auto centres = [&](size_t k) {
+      std::vector<cv::Point2d> c;
+      for (const Blob& b : buf[k].blobs)
+        if (!IsStatic(b.center, statics, opt.static_radius_px)) c.push_back(b.center);
+      return c;
+    };
+    auto nearest = [&](const cv::Point2d& p, const std::vector<cv::Point2d>& in) {
+      int best = -1;
+      double bd = reach;
+      for (int j = 0; j < static_cast<int>(in.size()); ++j) {
+        const double d = Dist(in[j], p);
+        if (d < bd) { bd = d; best = j; }
+      }
+      return best;
+    };
+    std::vector<cv::Point2d> prev = upto > 0 ? centres(0) : std::vector<cv::Point2d>{};
     for (size_t k = 1; k < upto; ++k) {
-      std::vector<Blob> cur = Moving(buf[k].blobs, statics, opt.static_radius_px);
-      auto nearest = [&](const cv::Point2d& p, const std::vector<Blob>& in) {
-        int best = -1;
-        double bd = reach;
-        for (int j = 0; j < static_cast<int>(in.size()); ++j) {
-          const double d = Dist(in[j].center, p);
-          if (d < bd) { bd = d; best = j; }
-        }
-        return best;
-      };
-      for (const Blob& b : cur) {
-        const int j = nearest(b.center, prev);
-        if (j < 0 || nearest(prev[j].center, cur) < 0 ||
-            Dist(cur[nearest(prev[j].center, cur)].center, b.center) > 1e-9)
-          continue;
-        sum_dx += b.center.x - prev[j].center.x;
+      std::vector<cv::Point2d> cur = centres(k);
+      for (size_t i = 0; i < cur.size(); ++i) {
+        const int j = nearest(cur[i], prev);
+        if (j < 0 || nearest(prev[j], cur) != static_cast<int>(i)) continue;  // mutual
+        sum_dx += cur[i].x - prev[j].x;
         ++matches;
       }
       prev = std::move(cur);
