@@ -1,12 +1,14 @@
 // Tracker throughput against the decoding ceiling, measured side by side in one run:
-//   - TrackVsDecode/<720|1080>: each iteration decodes the clip alone (FrameSampler, every frame
+//   - TrackVsDecode/<720|1080>/<crf>: each iteration decodes the clip alone (FrameSampler, every frame
 //     to BGR) and then runs the whole tracker on it (decode + detect + label + track, overlays
 //     off), timing both; counters: decode_fps, track_fps and their ratio (goal >= 0.85), and the
-//     same ratio in process CPU time (cpu_ratio), which a loaded machine distorts less.
-//   - Overlay/<720|1080>: the overlay pass (decode + draw + JPEG per frame + MP4); counter
+//     same ratio in process CPU time (cpu_ratio), which a loaded machine distorts less; minor
+//     page faults per frame of each (allocation churn).
+//   - Overlay/<720|1080>/20: the overlay pass (decode + draw + JPEG per frame + MP4); counter
 //     overlay_ms_per_frame = (overlay pass - decode alone) / frames.
-// Clips: `sagitta synth` renders 4 s, 25 fps walking clips at 1280x720 and 1920x1080 once into
-// $TMPDIR/sagitta_tracker_bench/ (SAGITTA_EXE is compiled in).
+// Clips: `sagitta synth` renders 4 s, 25 fps walking clips at 1280x720 and 1920x1080 (CRF 20
+// and 14, see the BENCHMARK lines) once into $TMPDIR/sagitta_tracker_bench/ (SAGITTA_EXE is
+// compiled in).
 #include <sys/resource.h>
 
 #include <chrono>
@@ -25,15 +27,16 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-fs::path Clip(int height) {
+fs::path Clip(int height, int crf) {
   const char* tmp = std::getenv("TMPDIR");
-  const fs::path dir = fs::path(tmp ? tmp : "/tmp") / "sagitta_tracker_bench" / std::to_string(height);
+  const fs::path dir = fs::path(tmp ? tmp : "/tmp") / "sagitta_tracker_bench" /
+                       (std::to_string(height) + (crf == 20 ? "" : "_crf" + std::to_string(crf)));
   const fs::path clip = dir / "clip.mp4";
   if (!fs::exists(clip)) {
     const int width = height * 16 / 9;
     const std::string cmd = std::string(SAGITTA_EXE) + " synth --no-calib --width " +
                             std::to_string(width) + " --height " + std::to_string(height) +
-                            " --out " + dir.string() + " > /dev/null";
+                            " --crf " + std::to_string(crf) + " --out " + dir.string() + " > /dev/null";
     if (std::system(cmd.c_str()) != 0 || !fs::exists(clip)) return {};
   }
   return clip;
@@ -45,6 +48,14 @@ double ProcessCpuSeconds() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
   return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+// Minor page faults of the process so far (first touches of fresh memory: ~10 us each here,
+// ../shared/PERFORMANCE_NOTES.md), to tell allocation churn from compute.
+long long MinorFaults() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_minflt;
 }
 
 double DecodeOnce(const fs::path& clip, long long* frames) {
@@ -63,7 +74,7 @@ double DecodeOnce(const fs::path& clip, long long* frames) {
 // The clip of state.range(0) rows (rendered on first use) and tracking options for every frame;
 // nullopt (the benchmark marked skipped) when the clip cannot be rendered.
 std::optional<std::pair<fs::path, sagitta::TrackOptions>> Setup(benchmark::State& state) {
-  const fs::path clip = Clip(static_cast<int>(state.range(0)));
+  const fs::path clip = Clip(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
   if (clip.empty()) {
     state.SkipWithError("could not render the synth clip");
     return std::nullopt;
@@ -78,17 +89,21 @@ void TrackVsDecode(benchmark::State& state) {
   if (!setup) return;
   const auto& [clip, opt] = *setup;
   double decode_s = 0, track_s = 0, decode_cpu = 0, track_cpu = 0;
-  long long frames = 0;
+  long long frames = 0, decode_faults = 0, track_faults = 0;
   for (auto _ : state) {
+    const long long f0 = MinorFaults();
     double c0 = ProcessCpuSeconds();
     decode_s += DecodeOnce(clip, &frames);
     double c1 = ProcessCpuSeconds();
     decode_cpu += c1 - c0;
+    const long long f1 = MinorFaults();
+    decode_faults += f1 - f0;
     const auto t0 = Clock::now();
     const sagitta::TrackResult r = sagitta::TrackVideo(clip, opt);
     benchmark::DoNotOptimize(r.frames.data());
     track_s += std::chrono::duration<double>(Clock::now() - t0).count();
     track_cpu += ProcessCpuSeconds() - c1;
+    track_faults += MinorFaults() - f1;
   }
   const double n = static_cast<double>(state.iterations()) * frames;
   state.counters["decode_fps"] = n / decode_s;
@@ -98,6 +113,8 @@ void TrackVsDecode(benchmark::State& state) {
   state.counters["decode_cpu_ms_per_frame"] = 1000 * decode_cpu / n;
   state.counters["track_cpu_ms_per_frame"] = 1000 * track_cpu / n;
   state.counters["frames"] = static_cast<double>(frames);
+  state.counters["decode_faults_per_frame"] = static_cast<double>(decode_faults) / n;
+  state.counters["track_faults_per_frame"] = static_cast<double>(track_faults) / n;
 }
 
 void Overlay(benchmark::State& state) {
@@ -121,6 +138,13 @@ void Overlay(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(TrackVsDecode)->Arg(720)->Arg(1080)->Unit(benchmark::kMillisecond)->Iterations(5);
-BENCHMARK(Overlay)->Arg(720)->Arg(1080)->Unit(benchmark::kMillisecond)->Iterations(2);
+// Args: image height, x264 CRF of the synth clip. CRF 20 (synth's default) gives 0.7 / 1.4 Mb/s
+// at 720p / 1080p, far below a camera's; CRF 14 gives 10.6 / 24 Mb/s, the bitrates of
+// ../shared/PERFORMANCE_NOTES.md's decode ceilings (720p 8-12 Mb/s, 1080p 16-24 Mb/s). Decoding
+// cost follows the bitrate, the tracker's does not, so the ratio is quoted for both.
+BENCHMARK(TrackVsDecode)
+    ->ArgsProduct({{720, 1080}, {20, 14}})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(5);
+BENCHMARK(Overlay)->Args({720, 20})->Args({1080, 20})->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK_MAIN();
