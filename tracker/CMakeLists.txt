@@ -14,7 +14,13 @@ foreach(fixture synth_default synth_rtl_50fps synth_1080p synth_seed5)
   sagitta_add_test(tracker ${fixture} SOURCES tracker_synth_test.cpp DEPS sagitta_tracker
     FIXTURES ${fixture})
   if(SAGITTA_BUILD_TESTS)
-    target_compile_definitions(tracker_${fixture} PRIVATE SAGITTA_TRACKER_FIXTURE="${fixture}")
+    # Native rate differs from 25 Hz only on the 50 fps clip: only that one gets the native case.
+    set(native 0)
+    if(fixture STREQUAL "synth_rtl_50fps")
+      set(native 1)
+    endif()
+    target_compile_definitions(tracker_${fixture} PRIVATE SAGITTA_TRACKER_FIXTURE="${fixture}"
+      SAGITTA_TRACKER_NATIVE_CASE=${native})
   endif()
 endforeach()
 # "Memory must not grow with clip length": peak RSS of tracking a 4 s and a 20 s clip.

@@ -35,8 +35,6 @@ TEST_P(SynthClip, MeetsTheTrackingBars) {
   for (size_t r = 0; r < truth.rows(); ++r) row[truth.frame()[r]] = r;
   TrackOptions opt;
   opt.sampling.native = GetParam().native;
-  // Native rate = the 25 Hz case on the 25 fps clips: only the 50 fps clip adds a case.
-  if (GetParam().native && std::string(GetParam().fixture) != "synth_rtl_50fps") GTEST_SKIP();
   const TrackResult res = TrackVideo(dir / "clip.mp4", opt);
 
   // Trochanter gaps can be filled only between its first and last tracked frames.
@@ -106,10 +104,15 @@ TEST_P(SynthClip, MeetsTheTrackingBars) {
   EXPECT_EQ(res.right_to_left, rtl);
 }
 
-// Built once per fixture (SAGITTA_TRACKER_FIXTURE); the 50 fps clip also at its native rate.
+// Built once per fixture (SAGITTA_TRACKER_FIXTURE); the 50 fps clip also at its native rate
+// (SAGITTA_TRACKER_NATIVE_CASE: on the 25 fps clips native is the 25 Hz case).
+#if SAGITTA_TRACKER_NATIVE_CASE
 INSTANTIATE_TEST_SUITE_P(Fixture, SynthClip,
                          ::testing::Values(Case{SAGITTA_TRACKER_FIXTURE, false},
                                            Case{SAGITTA_TRACKER_FIXTURE, true}));
+#else
+INSTANTIATE_TEST_SUITE_P(Fixture, SynthClip, ::testing::Values(Case{SAGITTA_TRACKER_FIXTURE, false}));
+#endif
 
 }  // namespace
 }  // namespace sagitta
