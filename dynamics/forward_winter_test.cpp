@@ -20,66 +20,13 @@ namespace sagitta::dynamics {
 namespace {
 
 using testdata::ReadWinter;
+using testdata::WinterA3Chain;
+using testdata::WinterForceRecord;
 using testdata::WinterPath;
+using testdata::WinterSubject;
 
-constexpr double kMass = 56.7;
 // Table rows of heel strike (frame 28, HCR) and of the last frame with ground contact (69).
 constexpr std::size_t kStanceFirst = 27, kStanceLast = 68;
-
-// Winter's A.3 segment kinematics (foot, leg, thigh and optionally the ½HAT), joints from A.2,
-// A.5's GRF/COP. Masses 0.0145/0.0465/0.100/0.339 × 56.7 kg (Winter's appendix; the ½HAT is half
-// of HAT 0.678), the inertias that close Winter's moment balances (README_upstream.txt) and the
-// paper's Table 1 for the ½HAT (1.039 kg·m²).
-ChainInput WinterA3Chain(bool with_hat) {
-  const TimeSeries a2 = ReadWinter("winter_A2_filtered_marker_kinematics.flat.csv");
-  const TimeSeries a3 = ReadWinter("winter_A3_segment_linear_angular_kinematics.flat.csv");
-  const TimeSeries a5 = ReadWinter("winter_A5_reaction_forces_moments_grf.flat.csv");
-  ChainInput in;
-  in.time_s = a3.time_s();
-  const std::size_t n = in.time_s.size();
-  struct Def {
-    const char* name;
-    const char* a3;
-    double mass, inertia;
-    const char* proximal;  // A.2 marker of the proximal joint (for the ½HAT: the hip)
-  };
-  std::vector<Def> defs = {{"foot", "foot", 0.014 * kMass, 0.00279, "ankle_lat_malleolus"},
-                           {"leg", "leg", 0.047 * kMass, 0.0350, "knee_lat_femoral_epicondyle"},
-                           {"thigh", "thigh", 0.100 * kMass, 0.0535, "hip_greater_trochanter"}};
-  if (with_hat) defs.push_back({"hat", "halfHAT", 0.339 * kMass, 1.039, "hip_greater_trochanter"});
-  for (const Def& d : defs) {
-    SegmentTrack s;
-    s.name = d.name;
-    s.mass_kg = d.mass;
-    s.inertia_kgm2 = d.inertia;
-    const std::string p = d.a3;
-    for (std::size_t i = 0; i < n; ++i) {
-      SegmentState f;
-      f.com = {a3.Column(p + "_com_x_m")[i], a3.Column(p + "_com_y_m")[i]};
-      f.com_vel = {a3.Column(p + "_com_vx_mps")[i], a3.Column(p + "_com_vy_mps")[i]};
-      f.com_acc = {a3.Column(p + "_com_ax_mps2")[i], a3.Column(p + "_com_ay_mps2")[i]};
-      f.angle = a3.Column(p + "_theta_deg")[i] * M_PI / 180.0;
-      f.omega = a3.Column(p + "_omega_radps")[i];
-      f.alpha = a3.Column(p + "_alpha_radps2")[i];
-      const std::string m = d.proximal;
-      const Vec2 joint(a2.Column(m + "_x_m")[i], a2.Column(m + "_y_m")[i]);
-      f.proximal = joint;
-      f.distal = f.com;
-      if (std::string(d.name) == "hat") f.distal = joint, f.proximal = f.com;
-      s.frames.push_back(f);
-    }
-    in.segments.push_back(std::move(s));
-  }
-  for (std::size_t i = 0; i < n; ++i) {
-    GroundLoad g;
-    g.force = {a5.Column("foot_ground_Rx_N")[i], a5.Column("foot_ground_Ry_N")[i]};
-    g.cop = {a5.Column("foot_ground_copx_m")[i], 0.0};
-    g.contact = g.force.norm() > 0.0;
-    g.moment_origin = Cross(g.cop, g.force);
-    in.foot_load.push_back(g);
-  }
-  return in;
-}
 
 // RMS over the stance of (a − b) relative to max |b|.
 double RmsFrac(const std::vector<double>& a, const std::vector<double>& b) {
@@ -167,18 +114,7 @@ void RunA1(bool consistent_fit) {
   const LandmarkTable lt = ReadLandmarksMapped(
       WinterPath("winter_A1_raw_coordinates_cm.flat.csv"),
       ColumnMap::Parse("ribcage=shoulder,hip=trochanter,knee=condyle,ankle=malleolus,met5=metatarsal"));
-  Subject subject;
-  subject.mass_kg = kMass;
-  auto seg = [](const char* p, const char* d, double inertia) {
-    SegmentParameters sp;
-    sp.proximal = p;
-    sp.distal = d;
-    sp.inertia_kgm2 = inertia;
-    return sp;
-  };
-  subject.segments["foot"] = seg("malleolus", "metatarsal", 0.00279);
-  subject.segments["leg"] = seg("condyle", "malleolus", 0.0350);
-  subject.segments["thigh"] = seg("trochanter", "condyle", 0.0535);
+  const Subject subject = WinterSubject();
   KinematicsOptions ko;
   ko.cutoff_hz = 0.0;  // residual analysis per coordinate
   ko.min_cutoff_hz = 2.0;
@@ -187,15 +123,7 @@ void RunA1(bool consistent_fit) {
   ko.consistent_fit = consistent_fit;
   ko.report_consistent_fit = false;
   const KinematicsResult kin = ComputeKinematics(lt, subject, ko);
-  const TimeSeries a5 = ReadWinter("winter_A5_reaction_forces_moments_grf.flat.csv");
-  ForceRecord f;
-  f.source = "winter_A5";
-  f.time_s = a5.time_s();
-  f.fx_N = a5.Column("foot_ground_Rx_N");
-  f.fy_N = a5.Column("foot_ground_Ry_N");
-  f.cop_x_m = a5.Column("foot_ground_copx_m");
-  f.cop_y_m.assign(f.time_s.size(), 0.0);
-  f.free_moment_Nm.assign(f.time_s.size(), 0.0);
+  const ForceRecord f = WinterForceRecord();
   DynamicsOptions dopt;
   dopt.forces.cutoff_hz = 0.0;  // Winter's A.5 used the plate data as printed
   const DynamicsResult r = ComputeDynamics(kin, f, subject, dopt);

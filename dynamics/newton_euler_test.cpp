@@ -16,60 +16,10 @@ namespace {
 
 using testdata::Compare;
 using testdata::ReadWinter;
-
-constexpr double kMass = 56.7;
-
-ChainInput WinterA3Chain() {
-  const TimeSeries a2 = ReadWinter("winter_A2_filtered_marker_kinematics.flat.csv");
-  const TimeSeries a3 = ReadWinter("winter_A3_segment_linear_angular_kinematics.flat.csv");
-  const TimeSeries a5 = ReadWinter("winter_A5_reaction_forces_moments_grf.flat.csv");
-  ChainInput in;
-  in.time_s = a3.time_s();
-  const std::size_t n = in.time_s.size();
-  struct Def {
-    const char* name;
-    const char* a3;
-    double frac, inertia;
-    const char* proximal;  // A.2 marker of the proximal joint
-  };
-  // Masses 0.014/0.047/0.100 × 56.7 kg and the inertias that close Winter's moment balances
-  // (testdata/winter/README_upstream.txt).
-  const Def defs[] = {{"foot", "foot", 0.014, 0.00279, "ankle_lat_malleolus"},
-                      {"leg", "leg", 0.047, 0.0350, "knee_lat_femoral_epicondyle"},
-                      {"thigh", "thigh", 0.100, 0.0535, "hip_greater_trochanter"}};
-  for (const Def& d : defs) {
-    SegmentTrack s;
-    s.name = d.name;
-    s.mass_kg = d.frac * kMass;
-    s.inertia_kgm2 = d.inertia;
-    const std::string p = d.a3;
-    for (std::size_t i = 0; i < n; ++i) {
-      SegmentState f;
-      f.com = {a3.Column(p + "_com_x_m")[i], a3.Column(p + "_com_y_m")[i]};
-      f.com_acc = {a3.Column(p + "_com_ax_mps2")[i], a3.Column(p + "_com_ay_mps2")[i]};
-      f.angle = a3.Column(p + "_theta_deg")[i] * M_PI / 180.0;
-      f.omega = a3.Column(p + "_omega_radps")[i];
-      f.alpha = a3.Column(p + "_alpha_radps2")[i];
-      const std::string m = d.proximal;
-      f.proximal = {a2.Column(m + "_x_m")[i], a2.Column(m + "_y_m")[i]};
-      f.distal = f.com;  // not used by the foot-up recursion
-      s.frames.push_back(f);
-    }
-    in.segments.push_back(std::move(s));
-  }
-  for (std::size_t i = 0; i < n; ++i) {
-    GroundLoad g;
-    g.force = {a5.Column("foot_ground_Rx_N")[i], a5.Column("foot_ground_Ry_N")[i]};
-    g.cop = {a5.Column("foot_ground_copx_m")[i], 0.0};
-    g.contact = g.force.norm() > 0.0;
-    g.moment_origin = Cross(g.cop, g.force);
-    in.foot_load.push_back(g);
-  }
-  return in;
-}
+using testdata::WinterA3Chain;
 
 TEST(NewtonEuler, ReproducesWinterTableA5FromTableA3) {
-  const ChainInput in = WinterA3Chain();
+  const ChainInput in = WinterA3Chain(/*with_hat=*/false);
   const ChainLoads loads = NewtonEulerFootUp(in);
   const TimeSeries a5 = ReadWinter("winter_A5_reaction_forces_moments_grf.flat.csv");
   const char* cols[3][3] = {{"foot_ankle_Rx_N", "foot_ankle_Ry_N", "foot_ankle_moment_Nm"},

@@ -31,38 +31,9 @@ namespace {
 
 using testdata::Compare;
 using testdata::ReadWinter;
+using testdata::WinterForceRecord;
 using testdata::WinterPath;
-
-Subject WinterSubject() {
-  Subject s;
-  s.mass_kg = 56.7;
-  // The moments of inertia that close Winter's own moment balances (README_upstream.txt); masses
-  // and CM fractions from the appendix's table (kWinterAppendixA).
-  auto seg = [](const char* p, const char* d, double inertia) {
-    SegmentParameters sp;
-    sp.proximal = p;
-    sp.distal = d;
-    sp.inertia_kgm2 = inertia;
-    return sp;
-  };
-  s.segments["foot"] = seg("malleolus", "metatarsal", 0.00279);
-  s.segments["leg"] = seg("condyle", "malleolus", 0.0350);
-  s.segments["thigh"] = seg("trochanter", "condyle", 0.0535);
-  return s;
-}
-
-ForceRecord WinterForces() {
-  const TimeSeries a5 = ReadWinter("winter_A5_reaction_forces_moments_grf.flat.csv");
-  ForceRecord f;
-  f.source = "winter_A5";
-  f.time_s = a5.time_s();
-  f.fx_N = a5.Column("foot_ground_Rx_N");
-  f.fy_N = a5.Column("foot_ground_Ry_N");
-  f.cop_x_m = a5.Column("foot_ground_copx_m");
-  f.cop_y_m.assign(f.time_s.size(), 0.0);
-  f.free_moment_Nm.assign(f.time_s.size(), 0.0);
-  return f;
-}
+using testdata::WinterSubject;
 
 struct Row {
   std::string name;
@@ -79,7 +50,7 @@ std::vector<Row> RunWinter(const KinematicsOptions& ko, const DynamicsOptions& d
   const Subject subject = WinterSubject();
   KinematicsResult kin = ComputeKinematics(lt, subject, ko);
   if (post) post(&kin);
-  const DynamicsResult r = ComputeDynamics(kin, WinterForces(), subject, dopt);
+  const DynamicsResult r = ComputeDynamics(kin, WinterForceRecord(), subject, dopt);
   if (out) *out = r;
   const TimeSeries a5 = ReadWinter("winter_A5_reaction_forces_moments_grf.flat.csv");
   const TimeSeries a7 = ReadWinter("winter_A7_joint_powers_transfer.flat.csv");
