@@ -21,7 +21,7 @@ configure_file(${winter_cpp}.in ${winter_cpp} COPYONLY)
 
 sagitta_add_library(synth
   SOURCES gait_model.cpp camera_model.cpp walk.cpp scene.cpp checkerboard.cpp grf.cpp
-          video_encoder.cpp synth.cpp random_scene.cpp ${winter_cpp}
+          synth.cpp random_scene.cpp ${winter_cpp}
   DEPS sagitta_core ${OpenCV_LIBS})
 
 sagitta_add_test(synth unit

@@ -11,9 +11,9 @@
 #include "core/error.h"
 #include "core/io.h"
 #include "core/subject.h"
+#include "core/video_encoder.h"
 #include "synth/checkerboard.h"
 #include "synth/grf.h"
-#include "synth/video_encoder.h"
 
 namespace sagitta::synth {
 namespace fs = std::filesystem;
@@ -269,7 +269,7 @@ SynthSummary SynthesizeDataset(const SynthOptions& options, const fs::path& out_
         times[f] = scene.FrameTime(f);
         frame_numbers[f] = f;
         truth[f] = scene.RenderFrame(f, frame);
-        encoder.Write(frame);
+        encoder.Write(frame.ptr(), frame.step);
       }
       encoder.Finish();
       return true;

@@ -2,16 +2,17 @@
 #include <cmath>
 #include <cstdio>
 #include <deque>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
 
 #include "core/csv.h"
 #include "core/error.h"
 #include "core/io.h"
 #include "core/landmark_table.h"
+#include "core/video_encoder.h"
 #include "tracker/tracker.h"
 
 namespace sagitta {
@@ -251,7 +252,8 @@ void WriteOverlays(const TrackResult& res, const TrackOptions& opt, const Overla
   long long index = 0;
   double t = 0;
   size_t k = 0;
-  cv::VideoWriter writer;
+  std::optional<VideoEncoder> writer;
+  cv::Size video_size;
   std::string video_tmp;
   const std::filesystem::path video_path = dir / "overlay.mp4";
   const cv::Size tile(320, 240);
@@ -281,18 +283,19 @@ void WriteOverlays(const TrackResult& res, const TrackOptions& opt, const Overla
                         [&](const std::string& tmp) { return cv::imwrite(tmp, img, params); });
       }
       if (ov.video) {
-        if (!writer.isOpened()) {
+        if (!writer) {
           video_tmp = (dir / ".overlay.tmp.mp4").string();
-          const double fps = res.rate_hz > 0 ? res.rate_hz : 25.0;
-          // H.264 when the FFmpeg build has an encoder for it, else MPEG-4 part 2.
-          for (const char* cc : {"avc1", "mp4v"}) {
-            writer.open(video_tmp, cv::CAP_FFMPEG, cv::VideoWriter::fourcc(cc[0], cc[1], cc[2], cc[3]),
-                        fps, img.size());
-            if (writer.isOpened()) break;
-          }
-          if (!writer.isOpened()) throw ProcessingError(Cat("cannot open ", video_path.string(), " for writing"));
+          video_size = img.size();
+          VideoEncoderOptions enc;
+          enc.width = img.cols;
+          enc.height = img.rows;
+          enc.fps = res.rate_hz > 0 ? res.rate_hz : 25.0;
+          enc.crf = 23;  // a review video: x264's default quality
+          enc.gop = std::max(1, static_cast<int>(std::lround(2 * enc.fps)));
+          writer.emplace(video_tmp, enc);
         }
-        writer.write(img);
+        SAGITTA_CHECK(img.type() == CV_8UC3 && img.size() == video_size, "overlay frames change size");
+        writer->Write(img.ptr(), img.step);
       }
       if (ov.contact_sheet && ForReview(res.frames[k])) {
         if (tiles == 0) sheet = cv::Mat(tile.height * rows, tile.width * cols, CV_8UC3, cv::Scalar(0, 0, 0));
@@ -304,14 +307,15 @@ void WriteOverlays(const TrackResult& res, const TrackOptions& opt, const Overla
       ++k;
     }
     flush_sheet();
-    if (writer.isOpened()) {
-      writer.release();
+    if (writer) {
+      writer->Finish();
+      writer.reset();
       std::error_code ec;
       std::filesystem::rename(video_tmp, video_path, ec);
       if (ec) throw InputError(Cat("cannot write file ", video_path.string(), ": ", ec.message()));
     }
   } catch (...) {
-    if (writer.isOpened()) writer.release();
+    writer.reset();
     if (!video_tmp.empty()) {
       std::error_code ec;
       std::filesystem::remove(video_tmp, ec);

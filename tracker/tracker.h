@@ -185,13 +185,14 @@ struct OverlayOptions {
   void Check() const;
 };
 
-// Second decoding pass drawing labels, crosses, trails and the stick figure, coloured by status
-// (green tracked, yellow filled, red low confidence / lost) into DIR (created):
-// frame_<frame>_t<time>s.jpg, overlay.mp4, flagged_<NN>.png. Atomic writes.
 // The landmarks_px.csv table of a result (frame, time_s, <landmark>_x_px / _y_px per landmark,
 // then <landmark>_status / _confidence): what WriteTrackOutputs writes and ScoreTrack reads.
 TimeSeries TrackTable(const TrackResult& result);
 
+// Second decoding pass drawing labels, crosses, trails and the stick figure, coloured by status
+// (green tracked, yellow filled, red low confidence / lost) into DIR (created):
+// frame_<frame>_t<time>s.jpg, overlay.mp4 (H.264 through the ffmpeg executable, see
+// core/video_encoder.h), flagged_<NN>.png. Atomic writes.
 void WriteOverlays(const TrackResult& result, const TrackOptions& options,
                    const OverlayOptions& overlay, const std::filesystem::path& dir);
 

@@ -7,6 +7,8 @@
 #include <fstream>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "core/csv.h"
 #include "core/error.h"
@@ -188,8 +190,28 @@ TEST(Tracker, WritesContractFiles) {
   int jpgs = 0;
   for (const auto& e : fs::directory_iterator(dir / "overlays")) jpgs += e.path().extension() == ".jpg";
   EXPECT_EQ(jpgs, (static_cast<int>(r.frames.size()) + 9) / 10);
-  EXPECT_TRUE(fs::exists(dir / "overlays" / "overlay.mp4"));
   EXPECT_TRUE(fs::exists(dir / "overlays" / "frame_000010_t0000.400s.jpg"));
+  // The overlay video holds every tracked frame at the tracking rate, in order: its frame 10 is the
+  // picture of overlay image 10 (JPEG and H.264 each lose a few grey levels) and the closest to it.
+  cv::VideoCapture cap((dir / "overlays" / "overlay.mp4").string(), cv::CAP_FFMPEG);
+  ASSERT_TRUE(cap.isOpened());
+  EXPECT_NEAR(cap.get(cv::CAP_PROP_FPS), r.rate_hz, 1e-6);
+  const cv::Mat jpg = cv::imread((dir / "overlays" / "frame_000010_t0000.400s.jpg").string());
+  cv::Mat img;
+  size_t frames = 0, closest = 0;
+  double closest_diff = 1e9;
+  while (cap.read(img)) {
+    ASSERT_EQ(jpg.size(), img.size());
+    cv::Mat diff;
+    cv::absdiff(jpg, img, diff);
+    const cv::Scalar m = cv::mean(diff);
+    const double d = (m[0] + m[1] + m[2]) / 3;
+    if (d < closest_diff) closest_diff = d, closest = frames;
+    ++frames;
+  }
+  EXPECT_EQ(closest, 10u);
+  EXPECT_LT(closest_diff, 5.0);
+  EXPECT_EQ(frames, r.frames.size());
 }
 
 }  // namespace

@@ -1,14 +1,16 @@
-#include "synth/video_encoder.h"
+#include "core/video_encoder.h"
 
 #include <sys/wait.h>
 
+#include <cmath>
 #include <csignal>
+#include <iomanip>
 #include <fstream>
 #include <sstream>
 
 #include "core/error.h"
 
-namespace sagitta::synth {
+namespace sagitta {
 namespace {
 std::string ShellQuote(const std::string& s) {
   std::string out = "'";
@@ -22,15 +24,17 @@ std::string ShellQuote(const std::string& s) {
 
 VideoEncoder::VideoEncoder(const std::filesystem::path& path, const VideoEncoderOptions& options)
     : options_(options) {
-  SAGITTA_CHECK(options.width > 0 && options.height > 0 && options.fps > 0);
+  SAGITTA_CHECK(options.width > 0 && options.height > 0 && options.fps > 0 && std::isfinite(options.fps));
   log_path_ = path;
   log_path_ += ".ffmpeg.log";
   std::ostringstream cmd;
   // -threads 1 and the x264 thread parameters make the encode deterministic; bitexact keeps
   // library version strings out of the container.
   cmd << "ffmpeg -hide_banner -nostdin -loglevel error -y -f rawvideo -pix_fmt bgr24 -s "
-      << options.width << "x" << options.height << " -framerate " << options.fps
-      << " -i pipe:0 -an -c:v libx264 -preset " << options.preset << " -crf " << options.crf
+      << options.width << "x" << options.height << " -framerate " << std::setprecision(17) << options.fps
+      << " -i pipe:0 -an";
+  if (options.width % 2 != 0 || options.height % 2 != 0) cmd << " -vf " << ShellQuote("pad=ceil(iw/2)*2:ceil(ih/2)*2");
+  cmd << " -c:v libx264 -preset " << options.preset << " -crf " << options.crf
       << " -g " << options.gop << " -pix_fmt yuv420p -threads 1"
       << " -x264-params threads=1:lookahead-threads=1:sliced-threads=0"
       << " -fflags +bitexact -flags:v +bitexact -map_metadata -1 -movflags +faststart -f mp4 "
@@ -51,12 +55,12 @@ VideoEncoder::~VideoEncoder() {
   std::filesystem::remove(log_path_, ec);
 }
 
-void VideoEncoder::Write(const cv::Mat& bgr) {
+void VideoEncoder::Write(const std::uint8_t* bgr, std::size_t row_step) {
   SAGITTA_CHECK(pipe_ != nullptr, "write after Finish");
-  SAGITTA_CHECK(bgr.type() == CV_8UC3 && bgr.cols == options_.width && bgr.rows == options_.height);
-  const std::size_t row_bytes = static_cast<std::size_t>(bgr.cols) * 3;
-  for (int y = 0; y < bgr.rows; ++y) {
-    if (std::fwrite(bgr.ptr(y), 1, row_bytes, pipe_) != row_bytes) {
+  const std::size_t row_bytes = static_cast<std::size_t>(options_.width) * 3;
+  SAGITTA_CHECK(bgr != nullptr && row_step >= row_bytes);
+  for (int y = 0; y < options_.height; ++y) {
+    if (std::fwrite(bgr + y * row_step, 1, row_bytes, pipe_) != row_bytes) {
       throw ProcessingError("ffmpeg stopped accepting frames (see its message above)");
     }
   }
@@ -74,4 +78,4 @@ void VideoEncoder::Finish() {
   }
 }
 
-}  // namespace sagitta::synth
+}  // namespace sagitta
