@@ -65,6 +65,18 @@ TEST(TrackCli, TracksTheSampleClip) {
   const auto quiet = RunSagitta("track " + kClip.string() + " --quiet --force --out " + out.string());
   ASSERT_EQ(quiet.code, 0) << quiet.output;
   EXPECT_EQ(quiet.progress, "");
+  // --json: one JSON document on stdout, no progress, figures agreeing with track.json.
+  const auto js = RunSagitta("track " + kClip.string() + " --json --force --out " + out.string());
+  ASSERT_EQ(js.code, 0) << js.output;
+  EXPECT_EQ(js.progress, "");
+  const nlohmann::json summary = nlohmann::json::parse(js.output);
+  const nlohmann::json tj = sagitta::ReadJsonFile(out / "track.json");
+  EXPECT_EQ(summary.at("frames"), tj.at("frames"));
+  EXPECT_EQ(summary.at("verdict"), tj.at("verdict"));
+  EXPECT_EQ(summary.at("walking_direction"), "left_to_right");
+  double mean = 0;
+  for (const auto& [name, lm] : tj.at("landmarks").items()) mean += lm.at("tracked_percent").get<double>() / 6;
+  EXPECT_NEAR(summary.at("tracked_percent").get<double>(), mean, 0.051);
   // No temporary files left behind.
   for (const auto& e : fs::directory_iterator(out))
     EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();

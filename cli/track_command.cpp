@@ -1,7 +1,10 @@
 // `sagitta track VIDEO [--calib FILE] --out DIR`: landmarks_px.csv + track.json (+ overlays).
 #include <cmath>
+#include <filesystem>
 #include <iostream>
 #include <sstream>
+
+#include <nlohmann/json.hpp>
 
 #include "calibration/camera_model.h"
 #include "cli/commands.h"
@@ -14,9 +17,7 @@
 #include "tracker/tracker.h"
 
 namespace sagitta::cli {
-namespace {
-
-}  // namespace
+namespace fs = std::filesystem;
 
 void AddTrackCommand(CLI::App& root) {
   CLI::App* cmd = root.add_subcommand(
@@ -26,6 +27,7 @@ void AddTrackCommand(CLI::App& root) {
     double threshold = -1;  // not given
     int max_gap = 6;
     bool overlays = false, no_overlay_video = false, force = false, strict = false, quiet = false;
+    bool json = false;
     int overlay_every = 1;
   };
   auto a = std::make_shared<Args>();
@@ -54,6 +56,7 @@ void AddTrackCommand(CLI::App& root) {
   cmd->add_flag("--no-overlay-video", a->no_overlay_video, "with --overlays: skip overlay.mp4");
   AddForceFlag(cmd, &a->force);
   cmd->add_flag("--quiet", a->quiet, "no progress on stderr (errors and warnings still)");
+  cmd->add_flag("--json", a->json, "print a machine-readable summary (JSON) on stdout; no progress");
   cmd->add_flag("--strict", a->strict, "a video stream shorter than its container states is an error, not a warning");
   cmd->callback([a] {
     TrackOptions opt;
@@ -86,7 +89,7 @@ void AddTrackCommand(CLI::App& root) {
     ov.Check();
     StagedOutput out(a->out, {a->video, a->calib, a->labels}, TrackOutputPolicy(a->force));
 
-    ProgressPrinter progress(a->quiet);
+    ProgressPrinter progress(a->quiet || a->json);
     opt.progress = progress.Callback();
     const TrackResult res = TrackVideo(a->video, opt);
     if (!res.timing.warning.empty()) std::cerr << "sagitta: warning: " << res.timing.warning << "\n";
@@ -96,9 +99,27 @@ void AddTrackCommand(CLI::App& root) {
     ReportForeignEntries(out);
     double tracked = 0;
     for (const LandmarkSummary& s : res.summary) tracked += s.tracked_fraction;
+    const double tracked_percent = std::lround(1000 * tracked / kNumLandmarks) / 10.0;
+    if (a->json) {
+      nlohmann::json j = {{"out", a->out},
+                          {"landmarks_px", (fs::path(a->out) / "landmarks_px.csv").string()},
+                          {"track_json", (fs::path(a->out) / "track.json").string()},
+                          {"frames", res.frames.size()},
+                          {"rate_hz", res.rate_hz},
+                          {"walking_direction", res.right_to_left ? "right_to_left" : "left_to_right"},
+                          {"passes", res.passes.size()},
+                          {"marker", MarkerKindName(res.marker)},
+                          {"tracked_percent", tracked_percent},
+                          {"verdict", TrackVerdictName(res.verdict)},
+                          {"verdict_reasons", res.verdict_reasons},
+                          {"warnings", res.timing.warning.empty() ? nlohmann::json::array()
+                                                                  : nlohmann::json::array({res.timing.warning})}};
+      if (a->overlays) j["overlays"] = (fs::path(a->out) / "overlays").string();
+      std::cout << j.dump(2) << "\n";
+      return;
+    }
     std::cout << "tracked " << res.frames.size() << " frames at " << res.rate_hz << " Hz, "
-              << (res.right_to_left ? "right_to_left" : "left_to_right") << ", "
-              << std::lround(1000 * tracked / kNumLandmarks) / 10.0
+              << (res.right_to_left ? "right_to_left" : "left_to_right") << ", " << tracked_percent
               << " % of the subject's marker-frames tracked, " << res.passes.size()
               << (res.passes.size() == 1 ? " pass" : " passes") << ", " << MarkerKindName(res.marker)
               << " markers, verdict " << TrackVerdictName(res.verdict) << "\n"
