@@ -5,6 +5,7 @@
 //
 //   build/bench/tracker_sweep_run --first 1 --count 60 --work DIR --report docs/tracker_sweep.md
 //                 [--max-lead-in S] [--max-duration S] [--max-height PX] [--keep]
+//                 [--seeds A,B,...] [--reuse (keep and re-use rendered scenes)] [--track-args "OPTS"]
 //
 // A harness, not a Google Benchmark: it runs the product's executables like a user would.
 #include <algorithm>
@@ -57,7 +58,9 @@ int main(int argc, char** argv) {
   int first = 1, count = 60, max_height = 2160;
   double max_lead_in = 30.0, max_duration = 60.0;
   fs::path work = "tracker_sweep_work", report = "tracker_sweep.md";
-  bool keep = false;
+  bool keep = false, reuse = false;
+  std::string track_args;        // extra `sagitta track` options (e.g. to compare a non-default)
+  std::vector<int> seeds;        // --seeds 3,8,20: these instead of --first/--count
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -75,6 +78,12 @@ int main(int argc, char** argv) {
     else if (a == "--max-duration") max_duration = std::stod(next());
     else if (a == "--max-height") max_height = std::stoi(next());
     else if (a == "--keep") keep = true;
+    else if (a == "--reuse") reuse = keep = true;
+    else if (a == "--track-args") track_args = next();
+    else if (a == "--seeds") {
+      std::stringstream list(next());
+      for (std::string item; std::getline(list, item, ',');) seeds.push_back(std::stoi(item));
+    }
     else {
       std::cerr << "tracker_sweep: unknown option " << a << "\n";
       return 2;
@@ -101,12 +110,17 @@ int main(int argc, char** argv) {
         << " scored scenes meet every bar; median % tracked " << Fmt("%.1f", 100.0 * median) << "; render "
         << Fmt("%.0f", render_total) << " s, track " << Fmt("%.0f", track_total) << " s in total (wall).\n";
   };
-  for (int seed = first; seed < first + count; ++seed) {
-    if (seed > first) write_report(seed - 1);
+  if (seeds.empty()) {
+    for (int seed = first; seed < first + count; ++seed) seeds.push_back(seed);
+  }
+  for (std::size_t si = 0; si < seeds.size(); ++si) {
+    const int seed = seeds[si];
+    if (si > 0) write_report(seeds[si - 1]);
     const fs::path dir = work / ("scene_" + std::to_string(seed));
-    fs::remove_all(dir);
+    const bool rendered = reuse && fs::exists(dir / "scene.json") && fs::exists(dir / "clip.mp4");
+    if (!rendered) fs::remove_all(dir);
     int code = 0;
-    const double render_s =
+    const double render_s = rendered ? 0.0 :
         Run(exe + " synth --random-scene " + std::to_string(seed) + " --max-lead-in " + std::to_string(max_lead_in) +
                 " --max-duration " + std::to_string(max_duration) + " --max-height " + std::to_string(max_height) +
                 " --out " + dir.string() + " > " + (work / "synth.log").string() + " 2>&1",
@@ -119,7 +133,8 @@ int main(int argc, char** argv) {
     const nlohmann::json sc = nlohmann::json::parse(std::ifstream(dir / "scene.json"));
     const double decode_s = Run("ffmpeg -v error -threads 1 -i " + (dir / "clip.mp4").string() + " -f null - > /dev/null 2>&1", code);
     const double track_s =
-        Run(exe + " track " + (dir / "clip.mp4").string() + " --out " + (dir / "track").string() + " > " +
+        Run(exe + " track " + (dir / "clip.mp4").string() + " " + track_args + " --force --out " +
+                (dir / "track").string() + " > " +
                 (dir / "track.log").string() + " 2>&1",
             code);
     track_total += track_s;
@@ -179,7 +194,7 @@ int main(int argc, char** argv) {
     std::cerr << "scene " << seed << ": render " << render_s << " s, track " << track_s << " s, " << verdict << "\n";
     if (!keep) fs::remove_all(dir);
   }
-  write_report(first + count - 1);
+  write_report(seeds.empty() ? first : seeds.back());
   std::cerr << "tracker_sweep: " << pass << "/" << scored << " pass; report " << report << "\n";
   return 0;
 }

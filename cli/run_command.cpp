@@ -28,7 +28,7 @@ struct RunArgs {
   std::string calib_images;
   CalibrateFlags cal;
   // track
-  std::string rate = "25", marker = "white", hsv_low, hsv_high, labels;
+  std::string rate = "25", marker = "auto", hsv_low, hsv_high, labels;
   double threshold = -1;  // not given: as `sagitta track`
   int max_gap = 6, overlay_every = 1;
   bool no_overlays = false, no_overlay_video = false;

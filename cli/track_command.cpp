@@ -23,7 +23,7 @@ void AddTrackCommand(CLI::App& root) {
   CLI::App* cmd = root.add_subcommand(
       "track", "detect, label and track the six landmarks of a side-view gait clip");
   struct Args {
-    std::string video, out, calib, rate = "25", marker = "white", hsv_low, hsv_high, labels;
+    std::string video, out, calib, rate = "25", marker = "auto", hsv_low, hsv_high, labels;
     double threshold = -1;  // not given
     int max_gap = 6;
     bool overlays = false, no_overlay_video = false, force = false, strict = false, quiet = false;
@@ -36,9 +36,9 @@ void AddTrackCommand(CLI::App& root) {
   cmd->add_option("--calib", a->calib, "calibration file; the video must have its image size");
   cmd->add_option("--rate", a->rate, "output rate in Hz, or 'native' (default 25)");
   cmd->add_option("--marker", a->marker,
-                  "white (default: bright / retro-reflective, fixed level 200), auto (adaptive "
-                  "levels; white or coloured decided from the clip, reason in track.json) or color "
-                  "(stands out by its chroma, or an HSV range)");
+                  "auto (default: adaptive levels learned from the clip; white or coloured decided "
+                  "from the clip, reason in track.json), white (bright / retro-reflective; fixed "
+                  "level 200 unless --threshold 0) or color (stands out by its chroma, or an HSV range)");
   cmd->add_option("--hsv-low", a->hsv_low,
                   "color markers: lower HSV bound H,S,V (OpenCV ranges; with --hsv-high, instead of "
                   "the adaptive chroma detection)");

@@ -302,6 +302,24 @@ bool ImplausibleBinaryBlob(const cv::Rect& bb, const BlobDetectorOptions& o) {
   if (lo < 3 && hi > 3 * lo + 2) return true;
   return hi > o.max_streak_length_px + 8;
 }
+
+// Larger than any marker or streak (not a thin line or a speck): a region where a marker's
+// top-hat may have merged with something wide and less bright next to it (a hand, a light
+// sleeve) at a low detection level.
+bool TooLargeBinaryBlob(const cv::Rect& bb, const BlobDetectorOptions& o) {
+  const int hi = std::max(bb.width, bb.height);
+  return static_cast<double>(bb.area()) > 4.0 * o.max_area_px || hi > o.max_streak_length_px + 8;
+}
+
+// Splitting a too-large region: when its top-hat peak is at least kSplitPeakOverMean times the
+// region's mean top-hat (a marker far brighter than the hand it merged with; not a uniformly
+// bright stripe, lamp or shirt, whose peak is its level, give or take noise), it is searched
+// again at kSplitLevelFactor times the level and at least kSplitPeakFraction of the peak, at most
+// kMaxSplitDepth times.
+constexpr double kSplitPeakOverMean = 2.0;
+constexpr double kSplitLevelFactor = 2.0;
+constexpr double kSplitPeakFraction = 0.5;
+constexpr int kMaxSplitDepth = 3;
 }  // namespace
 
 void BlobDetector::DetectAdaptiveIn(const cv::Mat& bgr, cv::Rect roi, cv::Rect outer,
@@ -314,22 +332,56 @@ void BlobDetector::DetectAdaptiveIn(const cv::Mat& bgr, cv::Rect roi, cv::Rect o
   cv::threshold(tophat_, binary_, level - 0.5, 255, cv::THRESH_BINARY);
   contours_.clear();
   cv::findContours(binary_, contours_, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  // Boxes (ROI coordinates) of the binary blobs to refine: those of marker size, and the
+  // marker-size parts of too-large ones found at higher levels.
+  std::vector<cv::Rect> boxes;
+  std::vector<std::pair<cv::Rect, double>> large;  // region, the level it was found at
   for (const auto& c : contours_) {
     const cv::Rect bb = cv::boundingRect(c);
-    if (ImplausibleBinaryBlob(bb, options_)) continue;
+    if (TooLargeBinaryBlob(bb, options_)) large.emplace_back(bb, level);
+    else if (!ImplausibleBinaryBlob(bb, options_)) boxes.push_back(bb);
+  }
+  for (int depth = 0; depth < kMaxSplitDepth && !large.empty(); ++depth) {
+    std::vector<std::pair<cv::Rect, double>> next;
+    for (const auto& [region, at] : large) {
+      cv::Mat sub;
+      cv::threshold(tophat_(region), sub, at - 0.5, 255, cv::THRESH_BINARY);
+      double peak = 0;
+      cv::minMaxLoc(tophat_(region), nullptr, &peak, nullptr, nullptr, sub);
+      const double mean = cv::mean(tophat_(region), sub)[0];
+      const double higher = std::max(kSplitLevelFactor * at, kSplitPeakFraction * peak);
+      if (peak < kSplitPeakOverMean * mean || peak < higher) continue;
+      cv::threshold(tophat_(region), sub, higher - 0.5, 255, cv::THRESH_BINARY);
+      std::vector<std::vector<cv::Point>> sc;
+      cv::findContours(sub, sc, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+      for (const auto& c : sc) {
+        const cv::Rect bb = cv::boundingRect(c) + region.tl();
+        if (TooLargeBinaryBlob(bb, options_)) next.emplace_back(bb, higher);
+        else if (!ImplausibleBinaryBlob(bb, options_)) boxes.push_back(bb);
+      }
+    }
+    large = std::move(next);
+  }
+  // Overlapping boxes (a split region's parts, two merged markers' parts) can refine to the
+  // same blob: it is kept once.
+  const size_t first = out->size();
+  for (const cv::Rect& bb : boxes) {
     std::vector<cv::Rect> parts;
-    const size_t first = out->size();
     auto add = [&](const cv::Rect& box, std::vector<cv::Rect>* more) {
       Blob blob;
       if (!Refine(intensity_, roi.tl(), box, &blob, &opened_, more)) return;
       if (!Accept(&blob, kAcceptedContrastOfLevel * level)) return;
       for (size_t k = first; k < out->size(); ++k)
         if (cv::norm((*out)[k].center - blob.center) < 1.0) return;  // the same part again
+      // Judged on the refined blob's own outline: a marker separated from a larger blob at the
+      // refinement level (a hand, a shirt edge reaching the region's edge) does not inherit
+      // that blob's contact with the border.
+      const cv::Rect own = blob.boundary.empty() ? box : cv::boundingRect(blob.boundary) - roi.tl();
       blob.touches_roi_border =
-          (bb.x <= 0 && roi.x == outer.x && outer.x > 0) ||
-          (bb.y <= 0 && roi.y == outer.y && outer.y > 0) ||
-          (bb.br().x >= roi.width && roi.br().x == outer.br().x && outer.br().x < bgr.cols) ||
-          (bb.br().y >= roi.height && roi.br().y == outer.br().y && outer.br().y < bgr.rows);
+          (own.x <= 0 && roi.x == outer.x && outer.x > 0) ||
+          (own.y <= 0 && roi.y == outer.y && outer.y > 0) ||
+          (own.br().x >= roi.width && roi.br().x == outer.br().x && outer.br().x < bgr.cols) ||
+          (own.br().y >= roi.height && roi.br().y == outer.br().y && outer.br().y < bgr.rows);
       out->push_back(std::move(blob));
     };
     add(bb, &parts);

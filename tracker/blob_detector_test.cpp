@@ -229,6 +229,40 @@ TEST(BlobDetector, AdaptiveFindsDimSmallMarkersByLocalContrast) {
   EXPECT_LT(worst, 0.5) << "px";
 }
 
+// A marker next to a wide, less bright region (a hand beside the trochanter marker, a light
+// sleeve) merges with it at a low whole-frame level into a blob larger than any marker; it is
+// still found, where rendered, by searching that region again at higher levels. A uniformly
+// bright wide stripe (a reflective strip along the wall) stays rejected: it has no brighter part.
+TEST(BlobDetector, AdaptiveSplitsAMarkerFromTheHandItTouches) {
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> u(0, 1);
+  BlobDetectorOptions opt;  // threshold 0: adaptive
+  BlobDetector det(opt);
+  double worst = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    cv::Mat1f img = testclip::Background({320, 240}, trial + 61);
+    // A forearm seen edge-on: 100 x 8 px at skin-like 120 (the background is 40..90; narrower
+    // than the opening, so all of it stands out, and longer than any streak: merged with the
+    // marker at its end it is too large to be a marker).
+    const cv::Point hand(130 + static_cast<int>(60 * u(rng)), 60 + static_cast<int>(100 * u(rng)));
+    cv::rectangle(img, cv::Rect(hand.x - 100, hand.y - 4, 100, 8), 120, cv::FILLED);
+    const cv::Point2d marker(hand.x + 1.5 + u(rng), hand.y + 2 * (u(rng) - 0.5));
+    testclip::AddDisc(img, marker, 3.0, 240);
+    cv::rectangle(img, cv::Rect(0, 220, 320, 5), 235, cv::FILLED);  // the strip
+    const cv::Mat3b frame = testclip::ToFrame(img, 2.0, rng);
+    std::vector<Blob> blobs;
+    det.Detect(frame, cv::Rect(0, 0, frame.cols, frame.rows), &blobs, 20.0);
+    double best = 1e9;
+    for (const Blob& b : blobs) {
+      best = std::min(best, cv::norm(b.center - marker));
+      EXPECT_FALSE(b.center.y > 215 && b.center.y < 230) << "a piece of the strip, trial " << trial;
+    }
+    EXPECT_LT(best, 0.5) << "trial " << trial;
+    worst = std::max(worst, best);
+  }
+  std::printf("[ figures  ] marker touching a hand, whole-frame adaptive search: max error %.3f px\n", worst);
+}
+
 // A motion-blurred disc is a streak (the disc averaged over its path during the exposure, so a
 // long one is dim: its pixels are covered for 2r / length of the exposure): up to 30 px long it
 // is kept as a marker (not circular, but a filled stadium) and its intensity centroid is the

@@ -33,6 +33,10 @@ constexpr double kLopsidedFraction = 0.1;
 // An occlusion fit covering most of the disc while this much more than (1 - max_covered) of
 // the marker's area shows is the model failing on an uncovered blob.
 constexpr double kImplausibleAreaMargin = 0.25;
+// A motion-blur streak is the marker smeared along its path: at least this many of the marker's
+// diameters long (the detector accepts streaks from 2.5 widths). A sliver left by an arm or the
+// image edge can be as elongated but is at most about one diameter long: it is a covered disc.
+constexpr double kStreakMinDiameters = 1.5;
 // Confidence terms: circularity reaching kGoodCircularity (streaks: fill reaching kGoodFill)
 // scores 1; contrast at kContrastRefFraction of the marker's usual contrast scores 1.
 constexpr double kGoodCircularity = 0.9;
@@ -248,11 +252,17 @@ bool LegTracker::Measure(int i, const Blob& b, cv::Point2d* centre, double* cove
   const double r_area = b.area_px / ref_area_[i];
   *centre = b.center;
   *covered = 0.0;
-  if (b.streak) return true;  // a blurred marker: its intensity centroid is the mean position
   // A marker cut by the image edge is partly outside it.
-  const double edge = b.radius_px + 1.5;
+  const double edge = (b.streak ? 0.5 * b.length_px : b.radius_px) + 1.5;
   const bool edge_cut = b.center.x < edge || b.center.y < edge ||
                         b.center.x > image_.width - 1 - edge || b.center.y > image_.height - 1 - edge;
+  if (b.streak && b.length_px >= kStreakMinDiameters * 2 * ref_edge_[i]) {
+    // A blurred marker: its intensity centroid is the exposure-mean position, unless part of
+    // the streak lies outside the image (no model of a cut streak: not measured).
+    if (!edge_cut) return true;
+    out->flags.push_back(Cat("partly_hidden:", name, "(streak cut by the image edge)"));
+    return false;
+  }
   // A partly covered disc is lopsided: its centroid leaves the centre of its enclosing circle.
   cv::Point2f mc;
   float mr = 0;

@@ -193,6 +193,7 @@ void WriteTrackOutputs(const std::filesystem::path& dir, const TrackResult& res,
   for (int s = 0; s < 6; ++s) j["segment_length_px_at_labelling"][kSegNames[s]] = res.segment_length_px[s];
   j["marker_radius_px"] = res.mean_marker_radius_px;
   j["full_frame_detections"] = res.full_frame_detections;
+  j["unlabelled_frames_with_six_moving"] = res.unlabelled_frames_with_six_moving;
   for (Landmark l : kAllLandmarks) {
     const LandmarkSummary& s = res.summary[LandmarkIndex(l)];
     j["landmarks"][std::string(LandmarkName(l))] = {

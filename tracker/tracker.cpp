@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <deque>
 #include <memory>
 #include <numeric>
@@ -246,6 +247,11 @@ constexpr double kFailedTrackedFraction = 0.5;   // a landmark tracked in fewer:
 constexpr double kReviewTrackedFraction = 0.9;   // fewer: review
 constexpr double kReviewFlagFraction = 0.02;     // body-model rejections / near swaps per frame
 constexpr double kReviewMeanConfidence = 0.6;
+// A pass with half the markers or more tracked over less than this (s; a slow stride takes ~1.2 s, a
+// run's ~0.7 s): review.
+constexpr double kReviewPassS = 0.8;
+// Frames outside every pass with six or more moving blobs, for longer than this (s): review.
+constexpr double kReviewUnlabelledMovingS = 0.5;
 // Initial velocities: the neighbouring frame's nearest blob within this factor of the marker's
 // area (either way).
 constexpr double kLabelAreaSpread = 3.0;
@@ -303,6 +309,32 @@ void Judge(TrackResult* res) {
     if (span && csum / span < kReviewMeanConfidence)
       worsen(TrackVerdict::kReview, Cat(name, " mean confidence ", std::lround(100 * csum / span) / 100.0));
   }
+  // A pass tracked over less than a gait cycle cannot be a walk across the view: markers found
+  // and lost again (too small, too dim, too blurred for the detector), or a false labelling.
+  for (size_t p = 0; p < res->passes.size(); ++p) {
+    double first = std::numeric_limits<double>::infinity(), last = -first;
+    for (const TrackedFrame& f : res->frames) {
+      if (f.pass != static_cast<int>(p)) continue;
+      int tracked = 0;
+      for (const TrackedPoint& q : f.points) tracked += q.status == MarkerStatus::kTracked;
+      if (tracked < kNumLandmarks / 2) continue;
+      first = std::min(first, f.time_s);
+      last = std::max(last, f.time_s);
+    }
+    const double span = last > first ? last - first : 0.0;
+    if (span < kReviewPassS)
+      worsen(TrackVerdict::kReview, Cat("pass ", p + 1, " has half the markers or more tracked over ",
+                                        std::lround(100 * span) / 100.0, " s only (less than a gait cycle)"));
+  }
+  // Six or more moving marker-like blobs in frames no pass covers, for longer than the bar: the
+  // subject was probably in view but not labelled there (acquisition late or a pass missed).
+  if (res->unlabelled_frames_with_six_moving > 0 && res->rate_hz > 0 &&
+      res->unlabelled_frames_with_six_moving / res->rate_hz > kReviewUnlabelledMovingS)
+    worsen(TrackVerdict::kReview,
+           Cat(res->unlabelled_frames_with_six_moving, " frames (",
+               std::lround(10 * res->unlabelled_frames_with_six_moving / res->rate_hz) / 10.0,
+               " s) outside every pass show six or more moving marker-like blobs: the subject may "
+               "be in view there, untracked"));
   if (rejects > kReviewFlagFraction * in_pass)
     worsen(TrackVerdict::kReview, Cat(rejects, " body-model rejections in ", in_pass, " frames"));
   if (swaps > kReviewFlagFraction * in_pass)
@@ -353,7 +385,14 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
     return true;
   };
   const cv::Rect full(0, 0, image.width, image.height);
-  auto no_subject = [&](const FrameDetections& f) {
+  auto moving_blobs = [&](const FrameDetections& f, const std::vector<cv::Point2d>& acq_statics) {
+    size_t moving = 0;
+    for (const Blob& b : f.blobs) moving += !IsStatic(b.center, acq_statics, opt.static_radius_px);
+    return moving;
+  };
+  // A frame no pass covers; `moving`: the most moving blobs any marker look found in it.
+  auto no_subject = [&](const FrameDetections& f, size_t moving) {
+    res.unlabelled_frames_with_six_moving += moving >= static_cast<size_t>(kNumLandmarks);
     TrackedFrame tf;
     tf.frame = f.frame;
     tf.time_s = f.time_s;
@@ -553,6 +592,7 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
   };
 
   bool first_frame = true;
+  double last_acq_t = std::numeric_limits<double>::quiet_NaN();  // the previous acquisition frame
   int since_full = opt.reacquire_every;
   std::vector<FrameDetections> evicted;
   FrameDetections f;
@@ -566,7 +606,12 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
     }
     if (!leg) {
       // --- Acquisition: whole-frame detections in the sliding window.
-      acq_span_s += f.time_s - (res.frames.empty() ? f.time_s : res.frames.back().time_s);
+      if (std::isfinite(last_acq_t)) acq_span_s += f.time_s - last_acq_t;
+      last_acq_t = f.time_s;
+      // The frames leaving the acquisition windows (the same for every look: the windows move
+      // together), with the most moving blobs any look found in each.
+      std::vector<FrameDetections> left;
+      std::vector<size_t> left_moving;
       bool primary = true;
       for (Cue& c : cues) {
         if (!c.acq) continue;
@@ -579,10 +624,15 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
         c.acq->Add(std::move(fc), &evicted);
         c.max_any = std::max(c.max_any, c.acq->max_any());
         c.max_moving = std::max(c.max_moving, c.acq->max_moving());
-        if (primary)
-          for (const FrameDetections& e : evicted) no_subject(e);
+        if (primary) {
+          left = evicted;
+          left_moving.assign(left.size(), 0);
+        }
+        for (size_t k = 0; k < evicted.size() && k < left.size(); ++k)
+          left_moving[k] = std::max(left_moving[k], moving_blobs(evicted[k], c.acq->statics()));
         primary = false;
       }
+      for (size_t k = 0; k < left.size(); ++k) no_subject(left[k], left_moving[k]);
       ++res.full_frame_detections;
       if (user) {
         try_user_labels(false);
@@ -600,6 +650,7 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
     // --- Tracking: windows around the predictions; the whole frame every reacquire_every
     // frames while a marker is lost (a marker that has left the view would otherwise cost a
     // whole-frame search on every remaining frame).
+    last_acq_t = std::numeric_limits<double>::quiet_NaN();  // a pass is not acquisition time
     f.blobs.clear();
     BlobDetector& det = cues[chosen].detector;
     const std::vector<SearchWindow> windows = leg->Predict(f.time_s, image);
@@ -642,7 +693,8 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
       cues[c].max_moving = std::max(cues[c].max_moving, acq.max_moving());
     }
     if (!leg && chosen >= 0 && cues[chosen].acq)
-      for (const FrameDetections& e : cues[chosen].acq->frames()) no_subject(e);
+      for (const FrameDetections& e : cues[chosen].acq->frames())
+        no_subject(e, moving_blobs(e, cues[chosen].acq->statics()));
   }
   if (res.passes.empty()) {
     const double searched = res.frames.empty() ? 0.0 : res.frames.back().time_s - res.frames.front().time_s;

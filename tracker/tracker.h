@@ -28,11 +28,11 @@ namespace sagitta {
 
 struct TrackOptions {
   FrameSamplingOptions sampling;  // 25 Hz by default, or native
-  // Marker look: white at the fixed level 200 by default (the proven path: the adaptive default
-  // still misses the synth fixtures' bars, docs/tracker.md); kAuto decides white or coloured
-  // from the clip (both searched during acquisition; the one labelled first wins), with
-  // threshold 0 = adaptive levels (top-hat over the local background).
-  BlobDetectorOptions detector{.marker = MarkerKind::kWhite, .threshold = 200.0};
+  // Marker look: kAuto by default (white and coloured cues both searched during acquisition;
+  // the one labelled first wins) with threshold 0 = adaptive levels (top-hat over the local
+  // background, levels from the clip's noise, then from each marker's own contrast). kWhite
+  // with threshold 200 is the former default's fixed level (docs/tracker.md).
+  BlobDetectorOptions detector{.marker = MarkerKind::kAuto, .threshold = 0.0};
   // Adaptive detection levels (grey levels of top-hat: marker-ness above the local background).
   // Before labelling: noise_snr x the clip's noise sigma (BlobDetector::EstimateNoise on the
   // first frame), at least min_level_floor. Each marker then gets marker_level_fraction of its
@@ -154,6 +154,9 @@ struct TrackResult {
   std::array<double, 6> segment_length_px{};
   double mean_marker_radius_px = 0.0;
   long long full_frame_detections = 0;  // frames searched in full (acquisition + re-acquisition)
+  // Frames outside every pass (never labelled) in which six or more moving (not static)
+  // marker-like blobs were found: the subject may have been in view untracked (verdict review).
+  long long unlabelled_frames_with_six_moving = 0;
   std::vector<TrackedFrame> frames;
   // Over the frames of the passes.
   std::array<LandmarkSummary, kNumLandmarks> summary;
