@@ -150,7 +150,7 @@ void BlobDetector::ToIntensity(const cv::Mat& bgr, cv::Rect roi, cv::Mat* dst) {
 }
 
 void BlobDetector::Detect(const cv::Mat& bgr, cv::Rect roi, std::vector<Blob>* out,
-                          double level) {
+                          double level, bool split_large) {
   SAGITTA_CHECK(bgr.type() == CV_8UC3, "expected a BGR image");
   const cv::Rect image(0, 0, bgr.cols, bgr.rows);
   roi &= image;
@@ -158,7 +158,7 @@ void BlobDetector::Detect(const cv::Mat& bgr, cv::Rect roi, std::vector<Blob>* o
   if (adaptive_) {
     if (level <= 0.0) level = options_.default_level;
     if (roi.area() < kScreenMinArea) {
-      DetectAdaptiveIn(bgr, roi, roi, level, out);
+      DetectAdaptiveIn(bgr, roi, roi, level, split_large, out);
       return;
     }
     // Screen on 8 x 8 tiles of `roi`: a pixel's top-hat (marker-ness minus the opening, the
@@ -216,7 +216,7 @@ void BlobDetector::Detect(const cv::Mat& bgr, cv::Rect roi, std::vector<Blob>* o
             merged = true;
           }
     }
-    for (const cv::Rect& r : regions) DetectAdaptiveIn(bgr, r, roi, level, out);
+    for (const cv::Rect& r : regions) DetectAdaptiveIn(bgr, r, roi, level, split_large, out);
     return;
   }
   // White markers in a large region (the whole image during acquisition and re-acquisition,
@@ -323,7 +323,7 @@ constexpr int kMaxSplitDepth = 3;
 }  // namespace
 
 void BlobDetector::DetectAdaptiveIn(const cv::Mat& bgr, cv::Rect roi, cv::Rect outer,
-                                    double level, std::vector<Blob>* out) {
+                                    double level, bool split_large, std::vector<Blob>* out) {
   ToIntensity(bgr, roi, &intensity_);
   const int K = OpeningSide(bgr.size());
   cv::morphologyEx(intensity_, opened_, cv::MORPH_OPEN,
@@ -335,12 +335,16 @@ void BlobDetector::DetectAdaptiveIn(const cv::Mat& bgr, cv::Rect roi, cv::Rect o
   // Boxes (ROI coordinates) of the binary blobs to refine: those of marker size, and the
   // marker-size parts of too-large ones found at higher levels.
   std::vector<cv::Rect> boxes;
+  size_t split_from = 0;  // boxes[split_from..] came from splitting too-large regions
   std::vector<std::pair<cv::Rect, double>> large;  // region, the level it was found at
   for (const auto& c : contours_) {
     const cv::Rect bb = cv::boundingRect(c);
-    if (TooLargeBinaryBlob(bb, options_)) large.emplace_back(bb, level);
+    if (TooLargeBinaryBlob(bb, options_)) {
+      if (split_large) large.emplace_back(bb, level);
+    }
     else if (!ImplausibleBinaryBlob(bb, options_)) boxes.push_back(bb);
   }
+  split_from = boxes.size();
   for (int depth = 0; depth < kMaxSplitDepth && !large.empty(); ++depth) {
     std::vector<std::pair<cv::Rect, double>> next;
     for (const auto& [region, at] : large) {
@@ -365,12 +369,18 @@ void BlobDetector::DetectAdaptiveIn(const cv::Mat& bgr, cv::Rect roi, cv::Rect o
   // Overlapping boxes (a split region's parts, two merged markers' parts) can refine to the
   // same blob: it is kept once.
   const size_t first = out->size();
-  for (const cv::Rect& bb : boxes) {
+  for (size_t bi = 0; bi < boxes.size(); ++bi) {
+    const cv::Rect& bb = boxes[bi];
+    // A part split off a larger region is kept only as a disc: an elongated part of a hand's or
+    // sleeve's highlight looks like a motion streak, and a marker merged with a hand is not a
+    // long streak.
+    const bool split_part = bi >= split_from;
     std::vector<cv::Rect> parts;
     auto add = [&](const cv::Rect& box, std::vector<cv::Rect>* more) {
       Blob blob;
       if (!Refine(intensity_, roi.tl(), box, &blob, &opened_, more)) return;
       if (!Accept(&blob, kAcceptedContrastOfLevel * level)) return;
+      if (split_part && blob.streak) return;
       for (size_t k = first; k < out->size(); ++k)
         if (cv::norm((*out)[k].center - blob.center) < 1.0) return;  // the same part again
       // Judged on the refined blob's own outline: a marker separated from a larger blob at the

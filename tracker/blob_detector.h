@@ -118,7 +118,12 @@ class BlobDetector {
   // Appends the blobs found in `roi` of `bgr` (CV_8UC3) to `out`. `roi` is clipped to the image.
   // Buffers are reused between calls, so one detector per thread. Adaptive mode: `level` is
   // the top-hat level (grey levels above the local background; <= 0: options.default_level).
-  void Detect(const cv::Mat& bgr, cv::Rect roi, std::vector<Blob>* out, double level = 0.0);
+  // `split_large` (adaptive mode): regions too large for a marker are searched again at higher
+  // levels for a marker merged with them (acquisition's whole-frame searches at a low level; not
+  // while tracking, where a marker has its own window and level and a split-off highlight near a
+  // lost marker would be a false candidate).
+  void Detect(const cv::Mat& bgr, cv::Rect roi, std::vector<Blob>* out, double level = 0.0,
+              bool split_large = false);
 
   bool adaptive() const { return adaptive_; }
   // Noise sigma of the marker-ness image, grey levels: robust (MAD) spread of differences of
@@ -141,7 +146,7 @@ class BlobDetector {
   // touches_roi_border.
   void DetectIn(const cv::Mat& bgr, cv::Rect roi, cv::Rect outer, std::vector<Blob>* out);
   // Adaptive detection in `roi` (a part of `outer`) at top-hat level `level`.
-  void DetectAdaptiveIn(const cv::Mat& bgr, cv::Rect roi, cv::Rect outer, double level,
+  void DetectAdaptiveIn(const cv::Mat& bgr, cv::Rect roi, cv::Rect outer, double level, bool split_large,
                         std::vector<Blob>* out);
   // Shape and contrast tests after refinement; sets blob->streak.
   bool Accept(Blob* blob, double min_contrast) const;

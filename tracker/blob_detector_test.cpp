@@ -251,7 +251,7 @@ TEST(BlobDetector, AdaptiveSplitsAMarkerFromTheHandItTouches) {
     cv::rectangle(img, cv::Rect(0, 220, 320, 5), 235, cv::FILLED);  // the strip
     const cv::Mat3b frame = testclip::ToFrame(img, 2.0, rng);
     std::vector<Blob> blobs;
-    det.Detect(frame, cv::Rect(0, 0, frame.cols, frame.rows), &blobs, 20.0);
+    det.Detect(frame, cv::Rect(0, 0, frame.cols, frame.rows), &blobs, 20.0, /*split_large=*/true);
     double best = 1e9;
     for (const Blob& b : blobs) {
       best = std::min(best, cv::norm(b.center - marker));

@@ -619,7 +619,7 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
         fc.frame = f.frame;
         fc.time_s = f.time_s;
         fc.missed_before = f.missed_before;
-        c.detector.Detect(bgr, full, &fc.blobs, c.level);
+        c.detector.Detect(bgr, full, &fc.blobs, c.level, /*split_large=*/true);
         evicted.clear();
         c.acq->Add(std::move(fc), &evicted);
         c.max_any = std::max(c.max_any, c.acq->max_any());
