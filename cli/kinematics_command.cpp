@@ -1,14 +1,19 @@
 // `sagitta kinematics LANDMARKS.csv [--calib calib.yml] --subject subject.yml --out DIR`:
 // options -> KinematicsOptions -> ComputeKinematics -> WriteKinematicsDir (kinematics/kinematics.h,
 // docs/kinematics.md).
+#include <cmath>
+#include <filesystem>
 #include <functional>
 #include <iostream>
 #include <memory>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "calibration/camera_model.h"
 #include "cli/commands.h"
 #include "cli/output_policy.h"
+#include "core/io.h"
 #include "core/csv.h"
 #include "core/error.h"
 #include "core/subject.h"
@@ -18,6 +23,27 @@
 #include "kinematics/preset.h"
 
 namespace sagitta::cli {
+namespace {
+// Pixel landmarks from `sagitta track` come with track.json beside them: when it says the camera
+// moved (a pan following the walker), a fixed calibration would map the pixels to wrong metres.
+void RefuseMovingCamera(const std::string& landmarks) {
+  const std::filesystem::path tj = std::filesystem::path(landmarks).parent_path() / "track.json";
+  if (!std::filesystem::exists(tj)) return;
+  nlohmann::json j;
+  try {
+    j = ReadJsonFile(tj);
+  } catch (const std::exception&) {
+    return;  // not ours to judge: the landmarks file is the input
+  }
+  const nlohmann::json* cam = j.contains("camera") ? &j["camera"] : nullptr;
+  if (cam && cam->is_object() && cam->value("moved", false)) {
+    throw InputError(Cat(tj.string(), ": camera.moved = true (the background shifted up to ",
+                         std::lround(cam->value("max_shift_px", 0.0)), " px): the camera moved during the clip, so ",
+                         landmarks, " cannot be mapped to metres with a fixed camera's --calib (film from a tripod)"));
+  }
+}
+}  // namespace
+
 namespace {
 
 struct KinematicsArgs {
@@ -58,6 +84,7 @@ void Run(const KinematicsArgs& a) {
     if (a.calib.empty()) {
       throw InputError(Cat(a.landmarks, ": landmarks are in px: --calib calib.yml needed to map them to metres"));
     }
+    RefuseMovingCamera(a.landmarks);
     lm = LandmarksPixelToLab(lm, ReadCalibrationFile(a.calib), a.calib);
   } else if (!a.calib.empty()) {
     throw InputError(Cat(a.landmarks, ": landmarks are already in ", lm.unit, " but --calib was given"));

@@ -261,5 +261,35 @@ TEST(RunOutput, BadSubjectFailsBeforeTracking) {
   EXPECT_FALSE(fs::exists(d / "out" / "track")) << "the tracker must not have run";
 }
 
+// A camera turning to follow the walker (synth --pan-px-per-s: the image moves 150 px/s, 300 px
+// over the 2 s clip): `track` follows the markers in image coordinates and says the camera moved
+// (track.json, a warning); `kinematics` with a calibration and `run` refuse to map its pixels to
+// metres (exit 3, naming the clip or track.json), writing nothing.
+TEST(RunOutput, PanningCameraIsTrackedButNotMappedToMetres) {
+  const fs::path d = fs::path(SAGITTA_BINARY_DIR) / "run_output_pan";
+  fs::remove_all(d);
+  auto r = RunSagitta(Cat("synth --pan-px-per-s 150 --duration 2 --no-calib --out ", d / "data"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  r = RunSagitta(Cat("track ", d / "data" / "clip.mp4", " --out ", d / "track"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_THAT(r.output, ::testing::HasSubstr("the camera moved during the clip"));
+  const nlohmann::json tj = ReadJsonFile(d / "track" / "track.json");
+  EXPECT_TRUE(tj["camera"]["moved"].get<bool>());
+  // The background moves left by 150 px/s between the first and the last measured frame.
+  const double span = tj["camera"]["last_measured_time_s"].get<double>() - tj["camera"]["first_measured_time_s"].get<double>();
+  EXPECT_GT(span, 1.5);
+  EXPECT_NEAR(tj["camera"]["final_shift_px"][0].get<double>(), -150.0 * span, 3.0);
+  r = RunSagitta(Cat("kinematics ", d / "track" / "landmarks_px.csv", " --calib ", kRun / "calibration" / "calib.yml",
+                     " --subject ", d / "data" / "subject.yml", " --out ", d / "kin"));
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_THAT(r.output, ::testing::HasSubstr("camera.moved = true"));
+  EXPECT_FALSE(fs::exists(d / "kin"));
+  r = RunSagitta(Cat("run ", d / "data" / "clip.mp4", " --calib ", kRun / "calibration" / "calib.yml", " --subject ",
+                     d / "data" / "subject.yml", " --out ", d / "run"));
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_THAT(r.output, ::testing::HasSubstr("the camera moved during the clip"));
+  EXPECT_FALSE(fs::exists(d / "run" / "run.json"));
+}
+
 }  // namespace
 }  // namespace sagitta

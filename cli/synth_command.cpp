@@ -62,6 +62,9 @@ void AddSynthCommand(CLI::App& root) {
   cmd->add_option("--exposure", o.exposure_s, "Shutter time for motion blur, s")->capture_default_str();
   cmd->add_option("--marker-blur-px", o.marker_blur_px, "Optical blur sigma at the markers, px")->capture_default_str();
   cmd->add_option("--crf", o.crf, "x264 constant rate factor")->capture_default_str();
+  cmd->add_option("--pan-px-per-s", o.pan_px_per_s,
+                  "Camera turning to follow the walker: the image moves by this many px/s (0 = fixed camera)")
+      ->capture_default_str();
   cmd->add_option("--skin-artefact", o.skin_artefact,
                   "Soft-tissue artefact of the skin markers: small (a few mm), realistic (7-20 mm "
                   "peak-to-peak, as on people) or none")

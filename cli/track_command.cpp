@@ -92,7 +92,7 @@ void AddTrackCommand(CLI::App& root) {
     ProgressPrinter progress(a->quiet || a->json);
     opt.progress = progress.Callback();
     const TrackResult res = TrackVideo(a->video, opt);
-    if (!res.timing.warning.empty()) std::cerr << "sagitta: warning: " << res.timing.warning << "\n";
+    for (const std::string& w : TrackWarnings(res)) std::cerr << "sagitta: warning: " << w << "\n";
     WriteTrackOutputs(out.path(), res, opt);
     if (a->overlays) WriteOverlays(res, opt, ov, out.path() / "overlays");
     out.Commit();
@@ -112,8 +112,8 @@ void AddTrackCommand(CLI::App& root) {
                           {"tracked_percent", tracked_percent},
                           {"verdict", TrackVerdictName(res.verdict)},
                           {"verdict_reasons", res.verdict_reasons},
-                          {"warnings", res.timing.warning.empty() ? nlohmann::json::array()
-                                                                  : nlohmann::json::array({res.timing.warning})}};
+                          {"warnings", TrackWarnings(res)},
+                          {"camera_moved", res.camera.moved}};
       if (a->overlays) j["overlays"] = (fs::path(a->out) / "overlays").string();
       std::cout << j.dump(2) << "\n";
       return;

@@ -305,6 +305,7 @@ PipelineReport RunPipeline(const PipelineOptions& options) {
   track.progress = options.progress;  // frame progress of tracking and overlays, inside the stages'
   track.expected_image_size = cv::Size(rep.camera.image_width, rep.camera.image_height);
   rep.track = TrackVideo(options.video, track);
+  CheckFixedCamera(rep.track, "sagitta run (a calibration of the walking plane, metres)");
   const fs::path track_dir = options.out / "track";
   EnsureDirectory(track_dir);
   {  // paths inside the run directory are recorded relative to it (the outputs are staged)

@@ -6,6 +6,7 @@
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "core/csv.h"
 #include "core/error.h"
@@ -53,6 +54,8 @@ void SynthOptions::Check() const {
   SAGITTA_CHECK_OPTION(height >= 240 && height <= 2160, "height", height, "in [240, 2160] px");
   SAGITTA_CHECK_OPTION(width % 2 == 0 && height % 2 == 0, "width x height", Cat(width, "x", height),
                        "even (H.264 4:2:0)");
+  SAGITTA_CHECK_OPTION(std::isfinite(pan_px_per_s) && std::abs(pan_px_per_s) <= 2000, "pan_px_per_s",
+                       pan_px_per_s, "in [-2000, 2000] px/s");
   SAGITTA_CHECK_OPTION(fps == 25 || fps == 30 || fps == 50 || fps == 60 || fps == 120, "fps", fps,
                        "one of 25, 30, 50, 60, 120");
   SAGITTA_CHECK_OPTION(std::isfinite(duration_s) && duration_s > 0.0 && duration_s <= 60.0, "duration",
@@ -124,6 +127,35 @@ double SynthScene::HalfViewM(const CameraModel& camera, double centre_x_m) {
     half = std::min(half, std::abs(x - centre_x_m));
   }
   return half;
+}
+
+double SynthScene::PanOffsetPx(double t) const {
+  return options_.pan_px_per_s == 0.0 ? 0.0 : -options_.pan_px_per_s * (t - walk_.centre_time_s());
+}
+
+FrameTruth SynthScene::RenderFrame(int frame, cv::Mat& out) const {
+  const double t = FrameTime(frame);
+  FrameTruth truth = renderer_.Render(walk_, t, frame, out, passer());
+  const double dx = PanOffsetPx(t);
+  if (dx == 0.0) return truth;
+  const cv::Mat shift = (cv::Mat_<double>(2, 3) << 1, 0, dx, 0, 1, 0);
+  cv::Mat moved;
+  cv::warpAffine(out, moved, shift, out.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  out = moved;
+  for (int i = 0; i < kNumLandmarks; ++i) {
+    truth.px[i].x += dx;
+    const double r = truth.radius_px[i];
+    // A marker moved out of the image: hidden (the renderer judged it inside).
+    const double x = truth.px[i].x;
+    if (x < -r || x > out.cols - 1 + r) {
+      truth.covered[i] = 1.0;
+      truth.visible[i] = false;
+    } else if (x < r || x > out.cols - 1 - r) {
+      truth.covered[i] = std::max(truth.covered[i], 0.5);
+      truth.visible[i] = false;
+    }
+  }
+  return truth;
 }
 
 double SynthScene::CentreTimeForLeadIn(const SynthOptions& o, const CameraModel& camera) {
@@ -417,7 +449,7 @@ SynthSummary SynthesizeDataset(const SynthOptions& options, const fs::path& out_
                     {"noise", options.noise}, {"occlusion", options.occlusion}, {"seed", options.seed},
                     {"exposure_s", options.exposure_s}, {"marker_blur_px", options.marker_blur_px},
                     {"crf", options.crf}, {"calibration_images", options.calibration_images},
-                    {"skin_artefact", options.skin_artefact}};
+                    {"skin_artefact", options.skin_artefact}, {"pan_px_per_s", options.pan_px_per_s}};
     j["seed"] = options.seed;
     j["walking_direction"] = options.right_to_left() ? "right_to_left" : "left_to_right";
     j["frames"] = n;

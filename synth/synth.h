@@ -60,6 +60,10 @@ struct SynthOptions {
   double passer_height_m = 1.75, passer_speed_mps = 1.3, passer_z_m = -1.2;
   bool passer_right_to_left = true;
   double passer_centre_time_s = 2.0;  // clip time at which the passer is at lab x = 2.5 m
+  // A camera turning to follow the walker (a handheld phone), approximated in the image: every
+  // frame is translated horizontally by -pan_px_per_s x (t - the trochanter's centre time) (edge
+  // pixels repeated), and truth_px with it; truth in metres is unchanged. 0 = a fixed camera.
+  double pan_px_per_s = 0.0;
   std::array<int, 3> passer_shirt_rgb = {160, 60, 60}, passer_pants_rgb = {40, 40, 40};
   // Random scenes: the drawn conditions, written into scene.json (null otherwise).
   nlohmann::json scene = nullptr;
@@ -92,9 +96,9 @@ class SynthScene {
   int frames() const;
   double FrameTime(int frame) const { return frame / static_cast<double>(options_.fps); }
   // Renders frame `frame` (with this scene's noise, blur, occlusion settings).
-  FrameTruth RenderFrame(int frame, cv::Mat& out) const {
-    return renderer_.Render(walk_, FrameTime(frame), frame, out, passer());
-  }
+  FrameTruth RenderFrame(int frame, cv::Mat& out) const;
+  // The image translation of the camera pan at clip time t, px (0 for a fixed camera).
+  double PanOffsetPx(double t) const;
 
   static SceneOptions MakeSceneOptions(const SynthOptions& o, const CameraModel& camera);
   static WalkOptions MakeWalkOptions(const SynthOptions& o, const CameraModel& camera);

@@ -183,7 +183,7 @@ void WriteTrackOutputs(const std::filesystem::path& dir, const TrackResult& res,
                        {"truncated", tm.truncated},
                        {"frames_short", tm.frames_short}};
   j["video_rotation_deg"] = res.video_info.rotation_deg;
-  j["warnings"] = tm.warning.empty() ? nlohmann::json::array() : nlohmann::json::array({tm.warning});
+  j["warnings"] = TrackWarnings(res);
   nlohmann::json statics = nlohmann::json::array();
   for (const cv::Point2d& p : res.static_blobs) statics.push_back({p.x, p.y});
   j["static_blobs_rejected_px"] = statics;
@@ -194,6 +194,13 @@ void WriteTrackOutputs(const std::filesystem::path& dir, const TrackResult& res,
   j["marker_radius_px"] = res.mean_marker_radius_px;
   j["full_frame_detections"] = res.full_frame_detections;
   j["unlabelled_frames_with_six_moving"] = res.unlabelled_frames_with_six_moving;
+  j["camera"] = {{"moved", res.camera.moved},
+                 {"max_shift_px", res.camera.max_shift_px},
+                 {"final_shift_px", {res.camera.final_shift_px.x, res.camera.final_shift_px.y}},
+                 {"frames_measured", res.camera.frames},
+                 {"first_measured_time_s", res.camera.first_time_s},
+                 {"last_measured_time_s", res.camera.last_time_s},
+                 {"method", "phase correlation of the background (320 px wide grey frames) against a keyframe"}};
   for (Landmark l : kAllLandmarks) {
     const LandmarkSummary& s = res.summary[LandmarkIndex(l)];
     j["landmarks"][std::string(LandmarkName(l))] = {
@@ -235,6 +242,24 @@ void WriteTrackOutputs(const std::filesystem::path& dir, const TrackResult& res,
                   {"max_gap_frames", opt.max_gap_frames},
                   {"labels_csv", opt.labels_csv.string()}};
   WriteJsonFile(dir / "track.json", j);
+}
+
+std::vector<std::string> TrackWarnings(const TrackResult& res) {
+  std::vector<std::string> w;
+  if (!res.timing.warning.empty()) w.push_back(res.timing.warning);
+  if (res.camera.moved)
+    w.push_back(Cat("the camera moved during the clip (the background shifted up to ",
+                    std::lround(res.camera.max_shift_px), " px): positions are in image coordinates; "
+                    "a calibration of a fixed camera cannot map them to metres"));
+  return w;
+}
+
+void CheckFixedCamera(const TrackResult& res, const std::string& what) {
+  if (!res.camera.moved) return;
+  throw InputError(Cat(res.video.string(), ": the camera moved during the clip (the background shifted up to ",
+                       std::lround(res.camera.max_shift_px), " px): ", what,
+                       " needs a fixed camera (film from a tripod; `sagitta track` still tracks the "
+                       "clip in image coordinates)"));
 }
 
 void OverlayOptions::Check() const {

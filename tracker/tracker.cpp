@@ -375,9 +375,11 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
   double t = 0.0;
   long long missed_seen = 0;
   FrameProgress progress(opt.progress, "track", sampler);
+  CameraMotion camera;
   auto next = [&](FrameDetections* f) {
     if (!sampler.Next(bgr, &index, &t)) return false;
     progress.Frame();
+    camera.Add(bgr, t);
     f->frame = index;
     f->time_s = t;
     f->missed_before = sampler.stats().missed_targets > missed_seen;
@@ -722,6 +724,7 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
   }
   res.timing = sampler.stats();
   res.rate_hz = sampler.output_rate_hz();
+  res.camera = camera.Summary();
 
   // A pass runs from its first to its last tracked frame; the lost frames around it (the
   // subject leaving, pass_end_s) have no subject.

@@ -22,6 +22,7 @@
 #include "core/progress.h"
 #include "core/time_series.h"
 #include "tracker/blob_detector.h"
+#include "tracker/camera_motion.h"
 #include "tracker/video_frames.h"
 
 namespace sagitta {
@@ -157,6 +158,10 @@ struct TrackResult {
   // Frames outside every pass (never labelled) in which six or more moving (not static)
   // marker-like blobs were found: the subject may have been in view untracked (verdict review).
   long long unlabelled_frames_with_six_moving = 0;
+  // The background's image shift over the clip (tracker/camera_motion.h): a camera that moved
+  // (a pan following the walker) is tracked in image coordinates, but no fixed calibration maps
+  // its pixels to metres (CheckFixedCamera).
+  CameraMotionSummary camera;
   std::vector<TrackedFrame> frames;
   // Over the frames of the passes.
   std::array<LandmarkSummary, kNumLandmarks> summary;
@@ -187,6 +192,13 @@ struct OverlayOptions {
   int jpeg_quality = 90;
   void Check() const;
 };
+
+// The warnings of a result in plain words (video timing, a camera that moved): track.json's
+// `warnings`, printed by the commands.
+std::vector<std::string> TrackWarnings(const TrackResult& result);
+// InputError naming the clip when its camera moved: `what` (e.g. "a metric calibration") needs
+// a fixed camera.
+void CheckFixedCamera(const TrackResult& result, const std::string& what);
 
 // The landmarks_px.csv table of a result (frame, time_s, <landmark>_x_px / _y_px per landmark,
 // then <landmark>_status / _confidence): what WriteTrackOutputs writes and ScoreTrack reads.
