@@ -89,7 +89,9 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  const std::string exe = SAGITTA_EXE;
+  // SAGITTA_EXE in the environment: a frozen copy of the executable (a rebuild during a long sweep
+  // would otherwise replace it under the running scenes).
+  const std::string exe = std::getenv("SAGITTA_EXE") ? std::getenv("SAGITTA_EXE") : SAGITTA_EXE;
   fs::create_directories(work);
   std::ostringstream rows;
   int pass = 0, scored = 0;
