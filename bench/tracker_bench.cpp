@@ -20,6 +20,12 @@
 
 #include <benchmark/benchmark.h>
 
+#include <random>
+
+#include <opencv2/imgproc.hpp>
+
+#include "tracker/occluded_disc.h"
+#include "tracker/test_clip.h"
 #include "tracker/tracker.h"
 #include "tracker/video_frames.h"
 
@@ -147,4 +153,27 @@ BENCHMARK(TrackVsDecode)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(5);
 BENCHMARK(Overlay)->Args({720, 20})->Args({1080, 20})->Unit(benchmark::kMillisecond)->Iterations(2);
+// One occluded-disc fit (tracker/occluded_disc.h: 9 Ceres solves from different starts) of a
+// 6 px-radius marker 40 % covered by a vertical edge: what a partly covered marker costs.
+void OccludedDiscFitCost(benchmark::State& state) {
+  std::mt19937 rng(8);
+  cv::Mat1f img = sagitta::testclip::Background({80, 80}, 2);
+  sagitta::testclip::AddDisc(img, {40.3, 40.6}, 6.0, 230);
+  cv::rectangle(img, cv::Rect(43, 0, 37, 80), 60, cv::FILLED);
+  sagitta::BlobDetectorOptions opt;
+  opt.threshold = 150;
+  sagitta::BlobDetector det(opt);
+  std::vector<sagitta::Blob> blobs;
+  det.Detect(sagitta::testclip::ToFrame(img, 1.0, rng), cv::Rect(0, 0, 80, 80), &blobs);
+  if (blobs.size() != 1) {
+    state.SkipWithError("expected one blob");
+    return;
+  }
+  for (auto _ : state) {
+    const sagitta::OccludedDiscFit fit = sagitta::FitOccludedDisc(blobs[0], 6.0, cv::Rect(0, 0, 80, 80));
+    benchmark::DoNotOptimize(fit);
+  }
+}
+BENCHMARK(OccludedDiscFitCost)->Unit(benchmark::kMicrosecond);
+
 BENCHMARK_MAIN();

@@ -91,25 +91,6 @@ struct Blob {
   cv::Point patch_origin;
 };
 
-// A disc of known edge radius seen behind a straight-edged occluder (a limb's outline, locally
-// straight at the marker's scale) or cut by the image border.
-struct OccludedDiscFit {
-  bool ok = false;        // converged with the centre within a radius of the blob's centroid
-  cv::Point2d center;     // disc centre, px (full image)
-  double covered = 0.0;   // fraction of the disc hidden by the occluder or outside the image
-  double outside = 0.0;   // the part of `covered` outside the image
-  double rms = 0.0;       // RMS intensity residual of the model, grey levels
-  double contrast = 0.0;  // fitted marker plateau minus background
-};
-
-// Model fit of a partly covered marker to `blob.patch`: intensity =
-//   arm + (bg - arm) U + (peak - bg) U D, with D = S((radius - |x - c|) / s) the blurred disc and
-// U = S((n.(x - c) + d) / s) the uncovered half-plane (S the logistic function). Unknowns: centre
-// c, edge direction n, edge offset d, the three levels and the blur s; Levenberg-Marquardt from
-// several edge directions, the best fit kept. The disc is the known (tracked) radius at the
-// refinement level, so what is left of the marker fixes the centre even when only half of it
-// shows. `image` is the full image rectangle: parts of the disc outside it count as covered.
-OccludedDiscFit FitOccludedDisc(const Blob& blob, double radius, cv::Rect image);
 
 class BlobDetector {
  public:

@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "tracker/acquisition.h"
 #include "tracker/hungarian.h"
+#include "tracker/occluded_disc.h"
 
 namespace sagitta {
 namespace {
