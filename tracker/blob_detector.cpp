@@ -303,6 +303,15 @@ bool ImplausibleBinaryBlob(const cv::Rect& bb, const BlobDetectorOptions& o) {
   return hi > o.max_streak_length_px + 8;
 }
 
+// A blob whose box (`box`, in `roi` coordinates) reaches an edge of `roi` that is an edge of the
+// searched region `outer` inside the image may extend beyond what was searched (the image border
+// itself cuts the marker, which the tracker measures).
+bool TouchesSearchedBorder(const cv::Rect& box, const cv::Rect& roi, const cv::Rect& outer, cv::Size image) {
+  return (box.x <= 0 && roi.x == outer.x && outer.x > 0) || (box.y <= 0 && roi.y == outer.y && outer.y > 0) ||
+         (box.br().x >= roi.width && roi.br().x == outer.br().x && outer.br().x < image.width) ||
+         (box.br().y >= roi.height && roi.br().y == outer.br().y && outer.br().y < image.height);
+}
+
 // Larger than any marker or streak (not a thin line or a speck): a region where a marker's
 // top-hat may have merged with something wide and less bright next to it (a hand, a light
 // sleeve) at a low detection level.
@@ -387,11 +396,7 @@ void BlobDetector::DetectAdaptiveIn(const cv::Mat& bgr, cv::Rect roi, cv::Rect o
       // refinement level (a hand, a shirt edge reaching the region's edge) does not inherit
       // that blob's contact with the border.
       const cv::Rect own = blob.boundary.empty() ? box : cv::boundingRect(blob.boundary) - roi.tl();
-      blob.touches_roi_border =
-          (own.x <= 0 && roi.x == outer.x && outer.x > 0) ||
-          (own.y <= 0 && roi.y == outer.y && outer.y > 0) ||
-          (own.br().x >= roi.width && roi.br().x == outer.br().x && outer.br().x < bgr.cols) ||
-          (own.br().y >= roi.height && roi.br().y == outer.br().y && outer.br().y < bgr.rows);
+      blob.touches_roi_border = TouchesSearchedBorder(own, roi, outer, bgr.size());
       out->push_back(std::move(blob));
     };
     add(bb, &parts);
@@ -431,11 +436,7 @@ void BlobDetector::DetectIn(const cv::Mat& bgr, cv::Rect roi, cv::Rect outer,
     // The blob may extend beyond the searched region where its edge is an edge of `outer`
     // inside the image (a region's other edges are kScreenMargin beyond any blob; the image
     // border cuts the marker itself, which the tracker measures).
-    blob.touches_roi_border =
-        (bb.x <= 0 && roi.x == outer.x && outer.x > 0) ||
-        (bb.y <= 0 && roi.y == outer.y && outer.y > 0) ||
-        (bb.br().x >= roi.width && roi.br().x == outer.br().x && outer.br().x < bgr.cols) ||
-        (bb.br().y >= roi.height && roi.br().y == outer.br().y && outer.br().y < bgr.rows);
+    blob.touches_roi_border = TouchesSearchedBorder(bb, roi, outer, bgr.size());
     out->push_back(blob);
   }
 }
