@@ -28,13 +28,9 @@ namespace {
 namespace fs = std::filesystem;
 using ::sagitta::testing::RunSagitta;
 
-const fs::path kRun = fs::path(SAGITTA_BINARY_DIR) / "testdata" / "run_default";
-const fs::path kSynth = fs::path(SAGITTA_BINARY_DIR) / "testdata" / "synth_default";
-
-std::string Bytes(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
+const fs::path& kRun = ::sagitta::testing::kRunDefault;
+const fs::path& kSynth = ::sagitta::testing::kSynthDefault;
+std::string Bytes(const fs::path& p) { return ::sagitta::testing::FileBytes(p); }
 
 // Every file under dir (relative path -> bytes), skipping the batch logs.
 std::map<std::string, std::string> Tree(const fs::path& dir) {

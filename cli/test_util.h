@@ -5,6 +5,9 @@
 
 #include <array>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 
 namespace sagitta::testing {
@@ -49,6 +52,19 @@ inline RunResult RunSagitta(const std::string& args, int timeout_s = 0) {
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   r.progress = SplitProgress(&r.output);
   return r;
+}
+
+// The test fixtures rendered at test time (testdata/CMakeLists.txt): the sample dataset and
+// `sagitta run` from its calibration images.
+inline const std::filesystem::path kSynthDefault =
+    std::filesystem::path(SAGITTA_BINARY_DIR) / "testdata" / "synth_default";
+inline const std::filesystem::path kRunDefault =
+    std::filesystem::path(SAGITTA_BINARY_DIR) / "testdata" / "run_default";
+
+// A whole file's bytes ("" if it cannot be read).
+inline std::string FileBytes(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
 }  // namespace sagitta::testing
