@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <deque>
+#include <limits>
 #include <memory>
 #include <numeric>
 #include <optional>
@@ -626,12 +626,13 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
         c.acq->Add(std::move(fc), &evicted);
         c.max_any = std::max(c.max_any, c.acq->max_any());
         c.max_moving = std::max(c.max_moving, c.acq->max_moving());
+        const std::vector<FrameDetections>& mine = primary ? left : evicted;
         if (primary) {
-          left = evicted;
+          left = std::move(evicted);
           left_moving.assign(left.size(), 0);
         }
-        for (size_t k = 0; k < evicted.size() && k < left.size(); ++k)
-          left_moving[k] = std::max(left_moving[k], moving_blobs(evicted[k], c.acq->statics()));
+        for (size_t k = 0; k < mine.size() && k < left.size(); ++k)
+          left_moving[k] = std::max(left_moving[k], moving_blobs(mine[k], c.acq->statics()));
         primary = false;
       }
       for (size_t k = 0; k < left.size(); ++k) no_subject(left[k], left_moving[k]);
