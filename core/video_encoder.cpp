@@ -4,8 +4,8 @@
 
 #include <cmath>
 #include <csignal>
-#include <iomanip>
 #include <fstream>
+#include <iomanip>
 #include <sstream>
 
 #include "core/error.h"
@@ -25,6 +25,7 @@ std::string ShellQuote(const std::string& s) {
 VideoEncoder::VideoEncoder(const std::filesystem::path& path, const VideoEncoderOptions& options)
     : options_(options) {
   SAGITTA_CHECK(options.width > 0 && options.height > 0 && options.fps > 0 && std::isfinite(options.fps));
+  options_path_ = path.string();
   log_path_ = path;
   log_path_ += ".ffmpeg.log";
   std::ostringstream cmd;
@@ -55,13 +56,20 @@ VideoEncoder::~VideoEncoder() {
   std::filesystem::remove(log_path_, ec);
 }
 
+std::string VideoEncoder::FirstLogLine() const {
+  std::ifstream log(log_path_);
+  std::string first;
+  std::getline(log, first);
+  return first.empty() ? std::string("no message (is the ffmpeg executable installed?)") : first;
+}
+
 void VideoEncoder::Write(const std::uint8_t* bgr, std::size_t row_step) {
   SAGITTA_CHECK(pipe_ != nullptr, "write after Finish");
   const std::size_t row_bytes = static_cast<std::size_t>(options_.width) * 3;
   SAGITTA_CHECK(bgr != nullptr && row_step >= row_bytes);
   for (int y = 0; y < options_.height; ++y) {
     if (std::fwrite(bgr + y * row_step, 1, row_bytes, pipe_) != row_bytes) {
-      throw ProcessingError("ffmpeg stopped accepting frames (see its message above)");
+      throw ProcessingError(Cat("ffmpeg stopped accepting frames for ", options_path_, ": ", FirstLogLine()));
     }
   }
 }
@@ -71,10 +79,9 @@ void VideoEncoder::Finish() {
   const int status = pclose(pipe_);
   pipe_ = nullptr;
   if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0)) {
-    std::ifstream log(log_path_);
-    std::string first;
-    std::getline(log, first);
-    throw ProcessingError("ffmpeg failed: " + (first.empty() ? std::string("exit status ") + std::to_string(status) : first));
+    const std::string first = FirstLogLine();
+    throw ProcessingError(Cat("ffmpeg failed writing ", options_path_, ": ",
+                              first.empty() ? Cat("exit status ", status) : first));
   }
 }
 

@@ -82,19 +82,21 @@ TEST(VideoEncoder, OddFrameSizeIsPaddedNotRejected) {
   EXPECT_EQ(f, n);
 }
 
-// A file ffmpeg cannot write gives a ProcessingError naming ffmpeg's complaint, not a crash.
+// A file ffmpeg cannot write gives a ProcessingError naming the file and ffmpeg's complaint,
+// not a crash.
 TEST(VideoEncoder, UnwritablePathIsAnError) {
   VideoEncoderOptions o;
   o.width = 64;
   o.height = 48;
-  EXPECT_THROW(
-      {
-        VideoEncoder enc("/nonexistent_dir/x.mp4", o);
-        const cv::Mat img(48, 64, CV_8UC3, cv::Scalar(1, 2, 3));
-        for (int f = 0; f < 3; ++f) enc.Write(img.ptr(), img.step);
-        enc.Finish();
-      },
-      ProcessingError);
+  try {
+    VideoEncoder enc("/nonexistent_dir/x.mp4", o);
+    const cv::Mat img(48, 64, CV_8UC3, cv::Scalar(1, 2, 3));
+    for (int f = 0; f < 3; ++f) enc.Write(img.ptr(), img.step);
+    enc.Finish();
+    ADD_FAILURE() << "no error";
+  } catch (const ProcessingError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent_dir/x.mp4"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
