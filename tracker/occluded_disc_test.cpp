@@ -13,6 +13,16 @@
 namespace sagitta {
 namespace {
 
+// The marker's reference appearance (edge radius): the uncovered disc of radius r at (40.3, 40.6)
+// on an 80 x 80 background (texture seed `seed`), detected.
+std::vector<Blob> UncoveredDisc(BlobDetector& det, double r, unsigned seed, std::mt19937& rng) {
+  cv::Mat1f ref = testclip::Background({80, 80}, seed);
+  testclip::AddDisc(ref, {40.3, 40.6}, r, 230);
+  std::vector<Blob> full;
+  det.Detect(testclip::ToFrame(ref, 1.0, rng), cv::Rect(0, 0, 80, 80), &full);
+  return full;
+}
+
 // A disc 10..50 % covered by a straight occluder (dark or lighter than the background, edge
 // vertical or horizontal): the centroid of what is left is biased by up to ~0.4 radius; the
 // occluded-disc model with the known radius recovers the centre and the covered fraction
@@ -23,11 +33,7 @@ TEST(OccludedDisc, FitOfPartlyCoveredDisc) {
   opt.threshold = 150;
   BlobDetector det(opt);
   const double r = 5.0;
-  // Reference edge radius from the uncovered disc.
-  cv::Mat1f ref = testclip::Background({80, 80}, 2);
-  testclip::AddDisc(ref, {40.3, 40.6}, r, 230);
-  std::vector<Blob> full;
-  det.Detect(testclip::ToFrame(ref, 1.0, rng), cv::Rect(0, 0, 80, 80), &full);
+  const std::vector<Blob> full = UncoveredDisc(det, r, 2, rng);
   ASSERT_EQ(full.size(), 1u);
   double worst_fit = 0, worst_centroid = 0, worst_cover = 0;
   auto segment = [&](double h) {  // fraction of the disc beyond a line at distance h
@@ -79,10 +85,7 @@ TEST(OccludedDisc, FitAtTheImageBorder) {
   opt.min_circularity = 0.1;
   BlobDetector det(opt);
   const double r = 5.0;
-  cv::Mat1f ref = testclip::Background({80, 80}, 3);
-  testclip::AddDisc(ref, {40.3, 40.6}, r, 230);
-  std::vector<Blob> full;
-  det.Detect(testclip::ToFrame(ref, 1.0, rng), cv::Rect(0, 0, 80, 80), &full);
+  const std::vector<Blob> full = UncoveredDisc(det, r, 3, rng);
   ASSERT_EQ(full.size(), 1u);
   for (double x : {1.5, 3.0}) {  // the image edge is at -0.5
     cv::Mat1f img = testclip::Background({80, 80}, 3);
