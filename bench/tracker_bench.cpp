@@ -6,6 +6,8 @@
 //     page faults per frame of each (allocation churn).
 //   - Overlay/<720|1080>/20: the overlay pass (decode + draw + JPEG per frame + MP4); counter
 //     overlay_ms_per_frame = (overlay pass - decode alone) / frames.
+//   - OccludedDiscFitCost: one occluded-disc fit (tracker/occluded_disc.h) of a partly covered
+//     marker.
 // Clips: `sagitta synth` renders 4 s, 25 fps walking clips at 1280x720 and 1920x1080 (CRF 20
 // and 14, see the BENCHMARK lines) once into $TMPDIR/sagitta_tracker_bench/ (SAGITTA_EXE is
 // compiled in).
@@ -15,13 +17,11 @@
 #include <cstdlib>
 #include <filesystem>
 #include <optional>
+#include <random>
 #include <string>
 #include <utility>
 
 #include <benchmark/benchmark.h>
-
-#include <random>
-
 #include <opencv2/imgproc.hpp>
 
 #include "tracker/occluded_disc.h"
