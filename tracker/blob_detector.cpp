@@ -387,7 +387,7 @@ void BlobDetector::DetectAdaptiveIn(const cv::Mat& bgr, cv::Rect roi, cv::Rect o
     std::vector<cv::Rect> parts;
     auto add = [&](const cv::Rect& box, std::vector<cv::Rect>* more) {
       Blob blob;
-      if (!Refine(intensity_, roi.tl(), box, &blob, &opened_, more)) return;
+      if (!Refine(intensity_, roi.tl(), box, &blob, &opened_, more, kAcceptedContrastOfLevel * level)) return;
       if (!Accept(&blob, kAcceptedContrastOfLevel * level)) return;
       if (split_part && blob.streak) return;
       for (size_t k = first; k < out->size(); ++k)
@@ -442,20 +442,14 @@ void BlobDetector::DetectIn(const cv::Mat& bgr, cv::Rect roi, cv::Rect outer,
 }
 
 bool BlobDetector::Refine(const cv::Mat& intensity, cv::Point offset, const cv::Rect& bbox,
-                          Blob* blob, const cv::Mat* opened, std::vector<cv::Rect>* others) {
+                          Blob* blob, const cv::Mat* opened, std::vector<cv::Rect>* others,
+                          double min_contrast) {
   // A window around the blob with a margin for its blurred skirt.
   const int margin = std::max(3, std::max(bbox.width, bbox.height) / 2);
   cv::Rect win(bbox.x - margin, bbox.y - margin, bbox.width + 2 * margin,
                bbox.height + 2 * margin);
   win &= cv::Rect(0, 0, intensity.cols, intensity.rows);
   const cv::Mat w = intensity(win);
-  {
-    const int e = margin + kPatchExtra;
-    const cv::Rect pw = cv::Rect(bbox.x - e, bbox.y - e, bbox.width + 2 * e, bbox.height + 2 * e) &
-                        cv::Rect(0, 0, intensity.cols, intensity.rows);
-    blob->patch = intensity(pw).clone();
-    blob->patch_origin = offset + pw.tl();
-  }
 
   // Background: median of the window border (robust to a neighbour reaching into it).
   std::vector<uchar> border;
@@ -489,7 +483,16 @@ bool BlobDetector::Refine(const cv::Mat& intensity, cv::Point offset, const cv::
   blob->contrast = peak - bg;
   blob->peak = peak;
   blob->background = bg;
-  if (blob->contrast <= 0.0) return false;
+  // Below the caller's acceptance level: rejected before the costly outline, moments and patch
+  // (most top-hat blobs of a textured background at a noise-based level end here).
+  if (blob->contrast <= 0.0 || blob->contrast < min_contrast) return false;
+  {
+    const int e = margin + kPatchExtra;
+    const cv::Rect pw = cv::Rect(bbox.x - e, bbox.y - e, bbox.width + 2 * e, bbox.height + 2 * e) &
+                        cv::Rect(0, 0, intensity.cols, intensity.rows);
+    blob->patch = intensity(pw).clone();
+    blob->patch_origin = offset + pw.tl();
+  }
   const bool hsv = options_.marker == MarkerKind::kColor && options_.color_cue == ColorCue::kHsvRange;
   const double t = hsv ? 0.5 : bg + 0.5 * (peak - bg);
 

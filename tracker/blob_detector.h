@@ -120,8 +120,10 @@ class BlobDetector {
   // the marker sits on.
   // `others`: boxes (intensity coordinates) of further parts at the refinement level that
   // overlap `bbox` (markers merged at the detection level), each to be refined on its own.
+  // `min_contrast`: a blob whose contrast is below it is rejected before its outline is traced.
   bool Refine(const cv::Mat& intensity, cv::Point offset, const cv::Rect& bbox, Blob* blob,
-              const cv::Mat* opened = nullptr, std::vector<cv::Rect>* others = nullptr);
+              const cv::Mat* opened = nullptr, std::vector<cv::Rect>* others = nullptr,
+              double min_contrast = 0.0);
   // Detection in `roi` (inside the image), a part of the searched region `outer`: blobs
   // touching an edge of `roi` that is an edge of `outer` inside the image are flagged
   // touches_roi_border.
