@@ -108,27 +108,24 @@ bool BlobDetector::Accept(Blob* blob, double min_contrast) const {
 
 void BlobDetector::ToIntensity(const cv::Mat& bgr, cv::Rect roi, cv::Mat* dst) {
   const cv::Mat src = bgr(roi);
+  // (OpenCV's channel split and per-element min / max are vectorised; a per-pixel loop over the
+  // interleaved channels was 8 % of a whole tracking run.)
   if (options_.marker == MarkerKind::kColor && options_.color_cue == ColorCue::kChroma) {
     // Coloured markers: chroma max - min of B, G, R (grey walls, white and black clothes ~0).
-    dst->create(src.size(), CV_8UC1);
-    for (int y = 0; y < src.rows; ++y) {
-      const uchar* p = src.ptr<uchar>(y);
-      uchar* q = dst->ptr<uchar>(y);
-      for (int x = 0; x < src.cols; ++x, p += 3)
-        q[x] = static_cast<uchar>(std::max(p[0], std::max(p[1], p[2])) -
-                                  std::min(p[0], std::min(p[1], p[2])));
-    }
+    cv::split(src, channels_);
+    cv::max(channels_[0], channels_[1], chroma_max_);
+    cv::max(chroma_max_, channels_[2], chroma_max_);
+    cv::min(channels_[0], channels_[1], *dst);
+    cv::min(*dst, channels_[2], *dst);
+    cv::subtract(chroma_max_, *dst, *dst);
     return;
   }
   if (options_.marker == MarkerKind::kWhite) {
     // White markers are bright in every channel; skin, clothes and most walls have at least one
     // dark channel, so the minimum over B, G, R separates them far better than luminance.
-    dst->create(src.size(), CV_8UC1);
-    for (int y = 0; y < src.rows; ++y) {
-      const uchar* p = src.ptr<uchar>(y);
-      uchar* q = dst->ptr<uchar>(y);
-      for (int x = 0; x < src.cols; ++x, p += 3) q[x] = std::min(p[0], std::min(p[1], p[2]));
-    }
+    cv::split(src, channels_);
+    cv::min(channels_[0], channels_[1], *dst);
+    cv::min(*dst, channels_[2], *dst);
     return;
   }
   cv::cvtColor(src, hsv_, cv::COLOR_BGR2HSV);
@@ -170,21 +167,27 @@ void BlobDetector::Detect(const cv::Mat& bgr, cv::Rect roi, std::vector<Blob>* o
     const int tiles_x = (roi.width + kTile - 1) / kTile, tiles_y = (roi.height + kTile - 1) / kTile;
     tiles_.create(tiles_y, tiles_x, CV_8UC1);
     screen_.create(tiles_y, tiles_x, CV_8UC1);
-    tiles_.setTo(0);
-    screen_.setTo(255);
-    const bool chroma = options_.marker == MarkerKind::kColor;
-    for (int y = 0; y < roi.height; ++y) {
-      const uchar* p = bgr.ptr<uchar>(roi.y + y) + 3 * roi.x;
-      uchar* tmax = tiles_.ptr<uchar>(y / kTile);
-      uchar* tmin = screen_.ptr<uchar>(y / kTile);
+    // Marker-ness of the region (vectorised), then per tile band of kTile rows the row-wise
+    // maximum and minimum (vectorised), then per tile the maximum / minimum of its kTile columns.
+    ToIntensity(bgr, roi, &intensity_);
+    for (int ty = 0; ty < tiles_y; ++ty) {
+      const int y0 = ty * kTile, rows = std::min(kTile, roi.height - y0);
+      intensity_.row(y0).copyTo(band_max_);
+      intensity_.row(y0).copyTo(band_min_);
+      for (int k = 1; k < rows; ++k) {
+        cv::max(band_max_, intensity_.row(y0 + k), band_max_);
+        cv::min(band_min_, intensity_.row(y0 + k), band_min_);
+      }
+      const uchar* bmax = band_max_.ptr<uchar>(0);
+      const uchar* bmin = band_min_.ptr<uchar>(0);
+      uchar* tmax = tiles_.ptr<uchar>(ty);
+      uchar* tmin = screen_.ptr<uchar>(ty);
       for (int tx = 0; tx < tiles_x; ++tx) {
-        const int n = std::min(kTile, roi.width - tx * kTile);
-        uchar hi = tmax[tx], lo = tmin[tx];
-        for (int k = 0; k < n; ++k, p += 3) {
-          const uchar mn = std::min(p[0], std::min(p[1], p[2]));
-          const uchar v = chroma ? static_cast<uchar>(std::max(p[0], std::max(p[1], p[2])) - mn) : mn;
-          hi = std::max(hi, v);
-          lo = std::min(lo, v);
+        const int x0 = tx * kTile, n = std::min(kTile, roi.width - x0);
+        uchar hi = 0, lo = 255;
+        for (int k = 0; k < n; ++k) {
+          hi = std::max(hi, bmax[x0 + k]);
+          lo = std::min(lo, bmin[x0 + k]);
         }
         tmax[tx] = hi;
         tmin[tx] = lo;

@@ -139,6 +139,9 @@ class BlobDetector {
   bool adaptive_ = false;
   cv::Mat opened_, tophat_;
   cv::Mat intensity_, binary_, hsv_, mask_, local_bin_, screen_, tiles_;
+  std::vector<cv::Mat> channels_;  // ToIntensity's B, G, R planes
+  cv::Mat chroma_max_;
+  cv::Mat band_max_, band_min_;    // Detect's tile screen: one band of kTile rows
   std::vector<std::vector<cv::Point>> contours_, local_contours_;
 };
 
