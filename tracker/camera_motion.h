@@ -1,7 +1,8 @@
 // Camera motion over a clip (a handheld phone turning to follow the walker): the image shift of
 // the background between each frame and a keyframe, from corners of a small grey copy of the
-// keyframe (goodFeaturesToTrack) followed into the frame (pyramidal Lucas-Kanade); the median
-// displacement is the background's, as long as the walker holds fewer than half of the corners.
+// keyframe (goodFeaturesToTrack on a 4 x 4 grid of cells) followed into the frame (pyramidal
+// Lucas-Kanade); the largest group of corners whose displacements agree is the background, its
+// median displacement the frame's shift (the walker and corners it covered form smaller groups).
 // Phase correlation was tried first and rejected: it locks onto the walker, the strongest
 // moving structure (tracker/camera_motion_test.cpp would fail with it).
 #pragma once
