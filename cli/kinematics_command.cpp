@@ -1,19 +1,14 @@
 // `sagitta kinematics LANDMARKS.csv [--calib calib.yml] --subject subject.yml --out DIR`:
 // options -> KinematicsOptions -> ComputeKinematics -> WriteKinematicsDir (kinematics/kinematics.h,
 // docs/kinematics.md).
-#include <cmath>
-#include <filesystem>
 #include <functional>
 #include <iostream>
 #include <memory>
 #include <string>
 
-#include <nlohmann/json.hpp>
-
 #include "calibration/camera_model.h"
 #include "cli/commands.h"
 #include "cli/output_policy.h"
-#include "core/io.h"
 #include "core/csv.h"
 #include "core/error.h"
 #include "core/subject.h"
@@ -21,29 +16,9 @@
 #include "kinematics/kinematics.h"
 #include "kinematics/pixel_input.h"
 #include "kinematics/preset.h"
+#include "tracker/tracker.h"
 
 namespace sagitta::cli {
-namespace {
-// Pixel landmarks from `sagitta track` come with track.json beside them: when it says the camera
-// moved (a pan following the walker), a fixed calibration would map the pixels to wrong metres.
-void RefuseMovingCamera(const std::string& landmarks) {
-  const std::filesystem::path tj = std::filesystem::path(landmarks).parent_path() / "track.json";
-  if (!std::filesystem::exists(tj)) return;
-  nlohmann::json j;
-  try {
-    j = ReadJsonFile(tj);
-  } catch (const std::exception&) {
-    return;  // not ours to judge: the landmarks file is the input
-  }
-  const nlohmann::json* cam = j.contains("camera") ? &j["camera"] : nullptr;
-  if (cam && cam->is_object() && cam->value("moved", false)) {
-    throw InputError(Cat(tj.string(), ": camera.moved = true (the background shifted up to ",
-                         std::lround(cam->value("max_shift_px", 0.0)), " px): the camera moved during the clip, so ",
-                         landmarks, " cannot be mapped to metres with a fixed camera's --calib (film from a tripod)"));
-  }
-}
-}  // namespace
-
 namespace {
 
 struct KinematicsArgs {
@@ -84,7 +59,8 @@ void Run(const KinematicsArgs& a) {
     if (a.calib.empty()) {
       throw InputError(Cat(a.landmarks, ": landmarks are in px: --calib calib.yml needed to map them to metres"));
     }
-    RefuseMovingCamera(a.landmarks);
+    // Pixel landmarks from `sagitta track`: its track.json says whether the camera moved.
+    CheckFixedCameraOfTrackFile(a.landmarks, "mapping pixels to metres with --calib");
     lm = LandmarksPixelToLab(lm, ReadCalibrationFile(a.calib), a.calib);
   } else if (!a.calib.empty()) {
     throw InputError(Cat(a.landmarks, ": landmarks are already in ", lm.unit, " but --calib was given"));

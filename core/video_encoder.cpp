@@ -25,7 +25,7 @@ std::string ShellQuote(const std::string& s) {
 VideoEncoder::VideoEncoder(const std::filesystem::path& path, const VideoEncoderOptions& options)
     : options_(options) {
   SAGITTA_CHECK(options.width > 0 && options.height > 0 && options.fps > 0 && std::isfinite(options.fps));
-  options_path_ = path.string();
+  path_ = path.string();
   log_path_ = path;
   log_path_ += ".ffmpeg.log";
   std::ostringstream cmd;
@@ -69,7 +69,7 @@ void VideoEncoder::Write(const std::uint8_t* bgr, std::size_t row_step) {
   SAGITTA_CHECK(bgr != nullptr && row_step >= row_bytes);
   for (int y = 0; y < options_.height; ++y) {
     if (std::fwrite(bgr + y * row_step, 1, row_bytes, pipe_) != row_bytes) {
-      throw ProcessingError(Cat("ffmpeg stopped accepting frames for ", options_path_, ": ", FirstLogLine()));
+      throw ProcessingError(Cat("ffmpeg stopped accepting frames for ", path_, ": ", FirstLogLine()));
     }
   }
 }
@@ -79,9 +79,7 @@ void VideoEncoder::Finish() {
   const int status = pclose(pipe_);
   pipe_ = nullptr;
   if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0)) {
-    const std::string first = FirstLogLine();
-    throw ProcessingError(Cat("ffmpeg failed writing ", options_path_, ": ",
-                              first.empty() ? Cat("exit status ", status) : first));
+    throw ProcessingError(Cat("ffmpeg failed writing ", path_, " (exit status ", status, "): ", FirstLogLine()));
   }
 }
 

@@ -45,7 +45,7 @@ class VideoEncoder {
   std::string FirstLogLine() const;  // ffmpeg's first message, or a hint when it said nothing
 
   VideoEncoderOptions options_;
-  std::string options_path_;          // the file written, for messages
+  std::string path_;                  // the file written, for messages
   std::filesystem::path log_path_;
   FILE* pipe_ = nullptr;
   void (*old_sigpipe_)(int) = nullptr;

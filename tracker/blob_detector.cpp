@@ -347,16 +347,16 @@ void BlobDetector::DetectAdaptiveIn(const cv::Mat& bgr, cv::Rect roi, cv::Rect o
   // Boxes (ROI coordinates) of the binary blobs to refine: those of marker size, and the
   // marker-size parts of too-large ones found at higher levels.
   std::vector<cv::Rect> boxes;
-  size_t split_from = 0;  // boxes[split_from..] came from splitting too-large regions
   std::vector<std::pair<cv::Rect, double>> large;  // region, the level it was found at
   for (const auto& c : contours_) {
     const cv::Rect bb = cv::boundingRect(c);
     if (TooLargeBinaryBlob(bb, options_)) {
       if (split_large) large.emplace_back(bb, level);
+    } else if (!ImplausibleBinaryBlob(bb, options_)) {
+      boxes.push_back(bb);
     }
-    else if (!ImplausibleBinaryBlob(bb, options_)) boxes.push_back(bb);
   }
-  split_from = boxes.size();
+  const size_t split_from = boxes.size();  // boxes[split_from..] come from splitting too-large regions
   for (int depth = 0; depth < kMaxSplitDepth && !large.empty(); ++depth) {
     std::vector<std::pair<cv::Rect, double>> next;
     for (const auto& [region, at] : large) {

@@ -73,24 +73,23 @@ void CameraMotion::Add(const cv::Mat& bgr, double t) {
       dx.push_back(now[k].x - key_corners_[k].x);
       dy.push_back(now[k].y - key_corners_[k].y);
     }
-    followed = dx.size();
     // The largest group of corners moving together (within kAgreePx of one another) is the
     // background: corners the walker covered move alone or with the walker, a smaller group.
-    size_t best = 0;
+    auto agrees = [&](size_t q, size_t k) {
+      return std::abs(dx[q] - dx[k]) <= kAgreePx && std::abs(dy[q] - dy[k]) <= kAgreePx;
+    };
+    size_t best_k = 0;
     for (size_t k = 0; k < dx.size(); ++k) {
       size_t agree = 0;
-      for (size_t q = 0; q < dx.size(); ++q)
-        agree += std::abs(dx[q] - dx[k]) <= kAgreePx && std::abs(dy[q] - dy[k]) <= kAgreePx;
-      if (agree > best) {
-        best = agree;
-        std::vector<double> gx, gy;
-        for (size_t q = 0; q < dx.size(); ++q)
-          if (std::abs(dx[q] - dx[k]) <= kAgreePx && std::abs(dy[q] - dy[k]) <= kAgreePx)
-            gx.push_back(dx[q]), gy.push_back(dy[q]);
-        d = cv::Point2d(Median(gx), Median(gy));
-      }
+      for (size_t q = 0; q < dx.size(); ++q) agree += agrees(q, k);
+      if (agree > followed) followed = agree, best_k = k;
     }
-    followed = best;
+    if (followed > 0) {
+      std::vector<double> gx, gy;
+      for (size_t q = 0; q < dx.size(); ++q)
+        if (agrees(q, best_k)) gx.push_back(dx[q]), gy.push_back(dy[q]);
+      d = cv::Point2d(Median(gx), Median(gy));
+    }
   }
   const cv::Point2d from_first = key_shift_ + d;
   total_ = from_first * scale_;

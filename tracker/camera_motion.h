@@ -13,6 +13,11 @@
 
 namespace sagitta {
 
+// How the shift is measured, in words (track.json `camera.method`).
+inline constexpr const char* kCameraMotionMethod =
+    "corners of a keyframe (320 px wide grey frames, every 0.2 s) followed by Lucas-Kanade; the "
+    "largest group moving together is the background";
+
 struct CameraMotionOptions {
   int work_width_px = 320;     // frames are reduced to this width (bilinear), then grey
   int max_corners = 96;        // corners followed from each keyframe (a 4 x 4 grid's cells)

@@ -200,7 +200,7 @@ void WriteTrackOutputs(const std::filesystem::path& dir, const TrackResult& res,
                  {"frames_measured", res.camera.frames},
                  {"first_measured_time_s", res.camera.first_time_s},
                  {"last_measured_time_s", res.camera.last_time_s},
-                 {"method", "phase correlation of the background (320 px wide grey frames) against a keyframe"}};
+                 {"method", kCameraMotionMethod}};
   for (Landmark l : kAllLandmarks) {
     const LandmarkSummary& s = res.summary[LandmarkIndex(l)];
     j["landmarks"][std::string(LandmarkName(l))] = {
@@ -244,22 +244,42 @@ void WriteTrackOutputs(const std::filesystem::path& dir, const TrackResult& res,
   WriteJsonFile(dir / "track.json", j);
 }
 
+namespace {
+std::string CameraMovedText(double max_shift_px) {
+  return Cat("the camera moved during the clip (the background shifted up to ", std::lround(max_shift_px), " px)");
+}
+constexpr const char* kNeedsFixedCamera =
+    " needs a fixed camera (film from a tripod; `sagitta track` still tracks the clip in image coordinates)";
+}  // namespace
+
 std::vector<std::string> TrackWarnings(const TrackResult& res) {
   std::vector<std::string> w;
   if (!res.timing.warning.empty()) w.push_back(res.timing.warning);
   if (res.camera.moved)
-    w.push_back(Cat("the camera moved during the clip (the background shifted up to ",
-                    std::lround(res.camera.max_shift_px), " px): positions are in image coordinates; "
+    w.push_back(Cat(CameraMovedText(res.camera.max_shift_px), ": positions are in image coordinates; "
                     "a calibration of a fixed camera cannot map them to metres"));
   return w;
 }
 
 void CheckFixedCamera(const TrackResult& res, const std::string& what) {
   if (!res.camera.moved) return;
-  throw InputError(Cat(res.video.string(), ": the camera moved during the clip (the background shifted up to ",
-                       std::lround(res.camera.max_shift_px), " px): ", what,
-                       " needs a fixed camera (film from a tripod; `sagitta track` still tracks the "
-                       "clip in image coordinates)"));
+  throw InputError(Cat(res.video.string(), ": ", CameraMovedText(res.camera.max_shift_px), ": ", what, kNeedsFixedCamera));
+}
+
+void CheckFixedCameraOfTrackFile(const std::filesystem::path& landmarks_px, const std::string& what) {
+  const std::filesystem::path tj = landmarks_px.parent_path() / "track.json";
+  if (!std::filesystem::exists(tj)) return;
+  nlohmann::json j;
+  try {
+    j = ReadJsonFile(tj);
+  } catch (const std::exception&) {
+    return;  // not ours to judge: the landmarks file is the input
+  }
+  const nlohmann::json* cam = j.contains("camera") ? &j["camera"] : nullptr;
+  if (cam && cam->is_object() && cam->value("moved", false)) {
+    throw InputError(Cat(tj.string(), ": camera.moved = true, ", CameraMovedText(cam->value("max_shift_px", 0.0)),
+                         ": ", what, " for ", landmarks_px.string(), kNeedsFixedCamera));
+  }
 }
 
 void OverlayOptions::Check() const {

@@ -199,6 +199,10 @@ std::vector<std::string> TrackWarnings(const TrackResult& result);
 // InputError naming the clip when its camera moved: `what` (e.g. "a metric calibration") needs
 // a fixed camera.
 void CheckFixedCamera(const TrackResult& result, const std::string& what);
+// The same for pixel landmarks written by `sagitta track`: InputError naming the track.json beside
+// `landmarks_px` when it says the camera moved (nothing to check when there is none, or it is
+// unreadable: the landmarks file is the input).
+void CheckFixedCameraOfTrackFile(const std::filesystem::path& landmarks_px, const std::string& what);
 
 // The landmarks_px.csv table of a result (frame, time_s, <landmark>_x_px / _y_px per landmark,
 // then <landmark>_status / _confidence): what WriteTrackOutputs writes and ScoreTrack reads.
