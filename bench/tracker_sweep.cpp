@@ -98,7 +98,15 @@ int main(int argc, char** argv) {
   double render_total = 0, track_total = 0;
   std::vector<double> fractions;
   // Rewritten after every scene, so an interrupted sweep leaves the rows done so far.
-  auto write_report = [&](int last) {
+  const bool listed = !seeds.empty();  // --seeds given (else first..first+count-1)
+  // The first `done` seeds: written as a range, or as the list given.
+  auto write_report = [&](std::size_t done) {
+    std::string which = "Scenes none";
+    if (done > 0 && !listed) which = "Scenes " + std::to_string(seeds.front()) + ".." + std::to_string(seeds[done - 1]);
+    if (done > 0 && listed) {
+      which = "Seeds ";
+      for (std::size_t k = 0; k < done; ++k) which += (k ? "," : "") + std::to_string(seeds[k]);
+    }
     std::vector<double> sorted = fractions;
     std::sort(sorted.begin(), sorted.end());
     const double median = sorted.empty() ? 0.0 : sorted[sorted.size() / 2];
@@ -107,17 +115,17 @@ int main(int argc, char** argv) {
            "acq. delay s | speed (decode-only time / track time; x realtime) | verdict |\n"
         << "|---|---|---|---|---|---|---|---|---|---|\n"
         << rows.str() << "\n"
-        << "Scenes " << first << ".." << last << " (caps: lead-in <= " << max_lead_in << " s, duration <= " << max_duration
+        << which << " (caps: lead-in <= " << max_lead_in << " s, duration <= " << max_duration
         << " s, height <= " << max_height << " px): " << pass << " of " << scored
         << " scored scenes meet every bar; median % tracked " << Fmt("%.1f", 100.0 * median) << "; render "
         << Fmt("%.0f", render_total) << " s, track " << Fmt("%.0f", track_total) << " s in total (wall).\n";
   };
-  if (seeds.empty()) {
+  if (!listed) {
     for (int seed = first; seed < first + count; ++seed) seeds.push_back(seed);
   }
   for (std::size_t si = 0; si < seeds.size(); ++si) {
     const int seed = seeds[si];
-    if (si > 0) write_report(seeds[si - 1]);
+    if (si > 0) write_report(si);
     const fs::path dir = work / ("scene_" + std::to_string(seed));
     const bool rendered = reuse && fs::exists(dir / "scene.json") && fs::exists(dir / "clip.mp4");
     if (!rendered) fs::remove_all(dir);
@@ -196,7 +204,7 @@ int main(int argc, char** argv) {
     std::cerr << "scene " << seed << ": render " << render_s << " s, track " << track_s << " s, " << verdict << "\n";
     if (!keep) fs::remove_all(dir);
   }
-  write_report(seeds.empty() ? first : seeds.back());
+  write_report(seeds.size());
   std::cerr << "tracker_sweep: " << pass << "/" << scored << " pass; report " << report << "\n";
   return 0;
 }
