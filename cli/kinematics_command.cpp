@@ -107,7 +107,7 @@ void AddKinematicsCommand(CLI::App& root) {
                   "rename markers, e.g. ribcage=shoulder,hip=trochanter,knee=condyle,ankle=malleolus,"
                   "met5=metatarsal (Winter's Table A.1)");
   cmd->add_option("--forces", args->forces, "forces.csv (lab frame) for gait events")->check(CLI::ExistingFile);
-  cmd->add_option("--cutoff", args->cutoff_hz, "Butterworth cut-off for every coordinate, Hz (0 = residual analysis)");
+  cmd->add_option("--cutoff", args->cutoff_hz, "Butterworth cut-off for every coordinate, Hz (0 = residual analysis per coordinate; below 32 Hz sampling, where it does not apply, --max-cutoff for all)");
   cmd->add_option("--min-cutoff", args->min_cutoff_hz, "lower clamp of residual-analysis cut-offs, Hz");
   cmd->add_option("--max-cutoff", args->max_cutoff_hz,
                   "upper clamp of residual-analysis cut-offs, Hz (default: 8, raised above ~120 Hz sampling to the rate optimum, 13 at 200 Hz)");

@@ -46,6 +46,11 @@ double KinematicsOptions::MaxCutoffHz(double sample_rate_hz) const {
   return std::min(bound, 0.45 * sample_rate_hz);
 }
 
+bool KinematicsOptions::ResidualAnalysisInapplicable(double sample_rate_hz) const {
+  return low_rate_band_rule && filter_landmarks && cutoff_hz == 0.0 &&
+         residual.tail_start_fraction * 0.5 * sample_rate_hz < max_cutoff_hz;
+}
+
 void KinematicsOptions::Check() const {
   SAGITTA_CHECK_OPTION(cutoff_hz >= 0.0 && std::isfinite(cutoff_hz), "cutoff_hz", cutoff_hz,
                        ">= 0 (0 = residual analysis)");
@@ -324,6 +329,27 @@ LandmarkTable ToWalkingFrame(const LandmarkTable& lab, const std::string& reques
 // r->force_filter.
 void FilterLandmarks(const KinematicsOptions& options, KinematicsResult* r) {
   const ResidualAnalysisOptions residual(options.residual, options.filter);
+  const bool band_rule = options.ResidualAnalysisInapplicable(r->sample_rate_hz);
+  const double band_top_hz = std::max(options.min_cutoff_hz, options.MaxCutoffHz(r->sample_rate_hz));
+  if (!options.filter_landmarks) {
+    r->cutoff_rule = "none";
+    r->cutoff_rule_note = "landmarks not filtered (exact input)";
+  } else if (options.cutoff_hz > 0.0) {
+    r->cutoff_rule = "given";
+    r->cutoff_rule_note = Cat("every coordinate at the given ", options.cutoff_hz, " Hz");
+  } else if (band_rule) {
+    r->cutoff_rule = "walking_band_top";
+    r->cutoff_rule_note =
+        Cat("residual analysis does not apply at ", r->sample_rate_hz, " Hz: its noise band starts at ",
+            residual.tail_start_fraction * 0.5 * r->sample_rate_hz, " Hz, inside the walking range (up to ",
+            options.max_cutoff_hz, " Hz), so it would cut gait off; every coordinate is filtered at ", band_top_hz,
+            " Hz, the top of that range (residual analysis from ",
+            2.0 * options.max_cutoff_hz / residual.tail_start_fraction, " Hz sampling up; --cutoff to choose)");
+  } else {
+    r->cutoff_rule = "residual_analysis";
+    r->cutoff_rule_note = Cat("per coordinate by residual analysis, clamped to [", options.min_cutoff_hz, ", ",
+                              band_top_hz, "] Hz");
+  }
   std::vector<double> cutoffs;
   for (Landmark l : kAllLandmarks) {
     if (!r->landmarks_m.Present(l)) continue;
@@ -341,11 +367,15 @@ void FilterLandmarks(const KinematicsOptions& options, KinematicsResult* r) {
       if (options.cutoff_hz > 0.0) {
         info.cutoff_hz = options.cutoff_hz;
       } else {
+        // Run also under the band rule: its curve stays in the report, its choice is not used.
         info.residual = ResidualAnalysis(col, r->sample_rate_hz, residual);
         info.residual_cutoff_hz = info.residual.chosen_cutoff_hz;
-        info.cutoff_hz = std::clamp(info.residual_cutoff_hz, options.min_cutoff_hz,
-                                    std::max(options.min_cutoff_hz, options.MaxCutoffHz(r->sample_rate_hz)));
-        info.clamped = info.residual.clamped || info.cutoff_hz != info.residual_cutoff_hz;
+        if (band_rule) {
+          info.cutoff_hz = band_top_hz;
+        } else {
+          info.cutoff_hz = std::clamp(info.residual_cutoff_hz, options.min_cutoff_hz, band_top_hz);
+          info.clamped = info.residual.clamped || info.cutoff_hz != info.residual_cutoff_hz;
+        }
       }
       ButterworthOptions fo = options.filter;
       fo.cutoff_hz = info.cutoff_hz;

@@ -62,6 +62,18 @@ struct KinematicsOptions {
   bool max_cutoff_follows_rate = true;
   // The upper clamp used at `sample_rate_hz` (above; also capped at 0.45 x the rate).
   double MaxCutoffHz(double sample_rate_hz) const;
+  // Residual analysis needs a band where the data hold noise only: it fits its noise line over
+  // [residual.tail_start_fraction x Nyquist, Nyquist]. When that band starts below max_cutoff_hz
+  // (the top of the walking range: gait content reaches it), the line is fitted to gait, not
+  // noise, and the analysis cuts gait off (at 25 Hz: band from 6.25 Hz, choices 5.4-6.1 Hz; the
+  // hip moment 11.2 % of its peak from the bone truth on 10 realistic-artefact clips, 7.6 % at
+  // 8 Hz: docs/kinematics.md "Cut-off at low frame rates"). With low_rate_band_rule (default)
+  // every coordinate is then filtered at MaxCutoffHz (8 Hz at 25 and 30 Hz) and the result says
+  // so (KinematicsResult::cutoff_rule); false: residual analysis regardless. From
+  // 2 x max_cutoff_hz / tail_start_fraction = 32 Hz up the rule does not apply.
+  bool low_rate_band_rule = true;
+  // True when the rule above applies at `sample_rate_hz` (cutoff_hz == 0, filtering on).
+  bool ResidualAnalysisInapplicable(double sample_rate_hz) const;
   // false: the landmarks are exact (e.g. synth's bone truth) and are not filtered (no residual
   // analysis; force_filter.cutoff_hz = 0, so the dynamics leave the forces unfiltered too).
   bool filter_landmarks = true;
@@ -178,6 +190,11 @@ struct KinematicsResult {
   // foot_angle_rad), when it ran.
   std::map<std::string, double> fitted_lengths_m;
   std::vector<CoordinateFilterInfo> filters;       // one per landmark coordinate present
+  // How the cut-offs were chosen: "given" (cutoff_hz), "residual_analysis" (per coordinate,
+  // clamped), "walking_band_top" (KinematicsOptions::low_rate_band_rule) or "none" (not
+  // filtered); cutoff_rule_note says why in a sentence (kinematics.json "filter_rule").
+  std::string cutoff_rule;
+  std::string cutoff_rule_note;
   // Processing settings recorded in kinematics.json "processing": the filter design (the cut-off
   // is -3 dB of the double pass when true, of each pass when false), the end padding, the
   // derivative method and spline end condition.

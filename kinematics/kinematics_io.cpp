@@ -170,6 +170,7 @@ void WriteKinematicsDir(const std::filesystem::path& dir, const KinematicsResult
     cut[f.column] = c;
   }
   j["filters"] = cut;
+  j["filter_rule"] = {{"rule", r.cutoff_rule}, {"note", r.cutoff_rule_note}};
   j["processing"] = {{"double_pass_correction", r.double_pass_correction},
                      {"pad_mode", r.pad_mode},
                      {"derivative_method", r.derivative_method},
@@ -296,6 +297,10 @@ KinematicsResult ReadKinematicsDir(const std::filesystem::path& dir) {
       g.time_s = need(e, "time_s", "events[].").get<double>();
       g.frame = need(e, "frame", "events[].").get<long long>();
       r.events.push_back(g);
+    }
+    if (j.contains("filter_rule")) {
+      r.cutoff_rule = need(j["filter_rule"], "rule", "filter_rule.").get<std::string>();
+      r.cutoff_rule_note = need(j["filter_rule"], "note", "filter_rule.").get<std::string>();
     }
     for (const auto& [col, c] : need(j, "filters", "").items()) {
       CoordinateFilterInfo f;

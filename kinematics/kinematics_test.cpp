@@ -6,8 +6,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <numbers>
+#include <random>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -379,6 +381,83 @@ TEST(Kinematics, BadInputIsAnInputError) {
   EXPECT_THROW(ColumnMap::Parse("ribcage"), InputError);
   EXPECT_THROW(ColumnMap::Parse("a=heel,b=heel"), InputError);
   EXPECT_EQ(ColumnMap::Parse("ribcage=shoulder,hip=trochanter").rename.at("hip"), "trochanter");
+}
+
+// At 25 and 30 Hz the residual analysis' noise band (from Nyquist / 2 = 6.25 / 7.5 Hz) lies inside
+// the walking range (up to 8 Hz): its noise line is fitted to gait and it cuts gait off. Then every
+// coordinate is filtered at the top of that range (KinematicsOptions::low_rate_band_rule), and the
+// result says so. Signal: the motion above plus, on every coordinate, gait-like harmonics of
+// 0.9 Hz up to 7.2 Hz (amplitude 0.5 mm x 8 / k: heel-strike content) and 0.2 mm white noise
+// (a tracker's 0.1 px). Evidence: the filtered positions are closer to the clean ones with the
+// rule than with the residual analysis' own choice.
+TEST(Kinematics, AtLowFrameRatesTheCutoffIsTheWalkingRangeTop) {
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.0002);
+  for (double fs : {25.0, 30.0, 50.0}) {
+    Motion mo;
+    mo.fs = fs;
+    mo.seconds = 6.0;
+    LandmarkTable clean = mo.Table();
+    for (int l = 0; l < kNumLandmarks; ++l) {
+      for (std::size_t i = 0; i < clean.time_s.size(); ++i) {
+        const double t = clean.time_s[i];
+        for (int k = 3; k <= 8; ++k) {
+          const double a = 0.0005 * 8.0 / k, w = 2 * kPi * 0.9 * k;
+          clean.x[l][i] += a * std::sin(w * t + l + k);
+          clean.y[l][i] += a * std::cos(w * t + 2 * l + k);
+        }
+      }
+    }
+    LandmarkTable noisy = clean;
+    for (int l = 0; l < kNumLandmarks; ++l) {
+      for (double& v : noisy.x[l]) v += noise(rng);
+      for (double& v : noisy.y[l]) v += noise(rng);
+    }
+    KinematicsOptions rule;  // defaults, but no fit: the filter alone
+    rule.consistent_fit = false;
+    rule.report_consistent_fit = false;
+    KinematicsOptions residual = rule;
+    residual.low_rate_band_rule = false;
+    const KinematicsResult a = ComputeKinematics(noisy, Mass(70.0), rule);
+    const KinematicsResult b = ComputeKinematics(noisy, Mass(70.0), residual);
+    auto rms = [&](const KinematicsResult& r) {
+      double ss = 0;
+      int n = 0;
+      for (int l = 0; l < kNumLandmarks; ++l) {
+        for (std::size_t i = 10; i + 10 < clean.time_s.size(); ++i) {
+          ss += std::pow(r.landmarks_m.x[l][i] - clean.x[l][i], 2) + std::pow(r.landmarks_m.y[l][i] - clean.y[l][i], 2);
+          n += 2;
+        }
+      }
+      return std::sqrt(ss / n);
+    };
+    double lowest_residual_choice = 1e9;
+    for (const CoordinateFilterInfo& f : b.filters) lowest_residual_choice = std::min(lowest_residual_choice, f.cutoff_hz);
+    std::printf("%.0f Hz: rule '%s', cut-off %.2f Hz, position RMS error %.3f mm; residual analysis alone: "
+                "lowest choice %.2f Hz, %.3f mm\n",
+                fs, a.cutoff_rule.c_str(), a.force_filter.cutoff_hz, 1000 * rms(a), lowest_residual_choice, 1000 * rms(b));
+    EXPECT_EQ(b.cutoff_rule, "residual_analysis");
+    if (fs < 32.0) {
+      EXPECT_TRUE(rule.ResidualAnalysisInapplicable(fs));
+      EXPECT_EQ(a.cutoff_rule, "walking_band_top");
+      EXPECT_NE(a.cutoff_rule_note.find("residual analysis does not apply"), std::string::npos) << a.cutoff_rule_note;
+      for (const CoordinateFilterInfo& f : a.filters) {
+        EXPECT_DOUBLE_EQ(f.cutoff_hz, 8.0) << f.column;
+        EXPECT_FALSE(f.residual.cutoff_hz.empty()) << f.column;  // still run, for the report
+      }
+      EXPECT_DOUBLE_EQ(a.force_filter.cutoff_hz, 8.0);
+      EXPECT_LT(lowest_residual_choice, 7.0);    // the analysis cuts into the 7.2 Hz content
+      EXPECT_LT(rms(a), 0.8 * rms(b)) << fs;     // and the rule keeps it
+    } else {
+      EXPECT_FALSE(rule.ResidualAnalysisInapplicable(fs));
+      EXPECT_EQ(a.cutoff_rule, "residual_analysis");
+      EXPECT_EQ(rms(a), rms(b));
+    }
+  }
+  KinematicsOptions given;
+  given.cutoff_hz = 6.0;
+  EXPECT_FALSE(given.ResidualAnalysisInapplicable(25.0));
+  EXPECT_EQ(ComputeKinematics(Motion().Table(), Mass(70.0), given).cutoff_rule, "given");
 }
 
 }  // namespace

@@ -749,7 +749,9 @@ fs::path WriteHtmlReport(const fs::path& out, const PipelineReport& rep, const H
   // Filtering: residual analysis.
   h << "<section id=\"filtering\"><h2>Filtering: residual analysis</h2><p>Each coordinate's residual between raw "
        "and filtered data against the cut-off, the straight line fitted to its noise tail, and the cut-off used "
-       "(Winter's method; clamped to the allowed range when marked).</p><div class=\"grid\">";
+       "(Winter's method; clamped to the allowed range when marked).</p>";
+  if (!kin.cutoff_rule_note.empty()) h << "<p>Cut-offs: " << Esc(kin.cutoff_rule_note) << ".</p>";
+  h << "<div class=\"grid\">";
   for (const CoordinateFilterInfo& f : kin.filters) {
     if (f.residual.cutoff_hz.empty()) continue;
     json ds = json::array();

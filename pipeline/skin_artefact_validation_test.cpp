@@ -17,6 +17,8 @@ TEST(SkinArtefactTruth, DefaultsOnHeldOutSeedsTrackedFromVideo) {
   // The default IS the artefact-weighted fit (the bench's choice).
   EXPECT_EQ(KinematicsOptions{}.fit.landmark_sigma_m, kSkinArtefactSigmaM);
   EXPECT_TRUE(KinematicsOptions{}.consistent_fit);
+  // At the clips' 25 Hz the residual analysis does not apply: every coordinate at 8 Hz.
+  EXPECT_TRUE(KinematicsOptions{}.ResidualAnalysisInapplicable(25.0));
   std::array<double, 3> mean_pct{};  // per method, over the seeds
   for (unsigned seed : {101u, 102u}) {
     const std::filesystem::path dir =
@@ -36,11 +38,12 @@ TEST(SkinArtefactTruth, DefaultsOnHeldOutSeedsTrackedFromVideo) {
     EXPECT_LE(s.angle_rms_deg[2], 2.5) << "ankle angle, seed " << seed;
     EXPECT_LE(s.moment_rms_pct[0], 10.0) << "ankle moment, seed " << seed;
     EXPECT_LE(s.moment_rms_pct[1], 10.0) << "knee moment, seed " << seed;
-    // Hip: the 10 % is NOT met (8.6-13.0 % on these seeds, 8.8-13.6 % on seeds 1-10) by
-    // any of the processings compared, and not even by the defaults on the exact BONE landmarks
-    // (the filter at 25 Hz sampling, not the artefact or the fit: docs/kinematics.md). Guarded at
-    // 15 % so that a regression shows; the bar stays open.
-    EXPECT_LE(s.moment_rms_pct[2], 15.0) << "hip moment, seed " << seed;
+    // Hip: the 10 % is NOT met on every seed (4.65 and 11.13 % on these seeds, 4.9-10.8 %
+    // on seeds 1-10, mean 7.6 %), not even by the defaults on the exact BONE landmarks (10.5 %
+    // worst): the truth's forces are unfiltered and the synth's kinematics do not balance the
+    // plate's heel-strike transient (docs/kinematics.md "Cut-off at low frame rates"). Guarded at
+    // 12 % so that a regression shows (it was 13.0 % here before the low-rate rule); the bar stays open.
+    EXPECT_LE(s.moment_rms_pct[2], 12.0) << "hip moment, seed " << seed;
     for (std::size_t m = 0; m < sav::kMethods.size(); ++m) {
       const sav::Scores a = sav::Score(dir, sav::OptionsFor(sav::kMethods[m]), truth);
       mean_pct[m] += (a.moment_rms_pct[0] + a.moment_rms_pct[1] + a.moment_rms_pct[2]) / 6.0;
@@ -48,10 +51,9 @@ TEST(SkinArtefactTruth, DefaultsOnHeldOutSeedsTrackedFromVideo) {
   }
   std::printf("moments' mean RMS over seeds 101-102: no fit %.3f, rigid fit %.3f, artefact-weighted fit (default) %.3f %% of peak\n",
               mean_pct[0], mean_pct[1], mean_pct[2]);
-  // "The default beats each alternative" held on the choice seeds (1-10: 6.402 vs 6.414 / 6.495 %)
-  // but NOT here (the three are within 0.02 percentage points: the fit barely changes the loads at
-  // this artefact). What is asserted: no alternative is better by more than 0.1 percentage point.
-  for (std::size_t m = 0; m < 2; ++m) EXPECT_LE(mean_pct[2], mean_pct[m] + 0.1) << sav::MethodName(sav::kMethods[m]);
+  // "The default beats each alternative" on the moments' mean RMS: measured 4.510 against 4.557
+  // (rigid fit) and 4.701 % (no fit) here; 4.294 against 4.330 / 4.456 % on the choice seeds 1-10.
+  for (std::size_t m = 0; m < 2; ++m) EXPECT_LT(mean_pct[2], mean_pct[m]) << sav::MethodName(sav::kMethods[m]);
 }
 
 }  // namespace
