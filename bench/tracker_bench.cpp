@@ -24,6 +24,7 @@
 #include <benchmark/benchmark.h>
 #include <opencv2/imgproc.hpp>
 
+#include "tracker/blob_detector.h"
 #include "tracker/occluded_disc.h"
 #include "tracker/test_clip.h"
 #include "tracker/tracker.h"
@@ -175,5 +176,39 @@ void OccludedDiscFitCost(benchmark::State& state) {
   }
 }
 BENCHMARK(OccludedDiscFitCost)->Unit(benchmark::kMicrosecond);
+
+// One whole-frame adaptive search (acquisition's per-frame cost, per look) on frame 50 of the
+// clip: state.range(2) = 0 white (min of B, G, R), 1 colour (chroma). Counter blobs = found.
+void WholeFrameDetect(benchmark::State& state) {
+  const fs::path clip = Clip(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  if (clip.empty()) {
+    state.SkipWithError("could not render the synth clip");
+    return;
+  }
+  sagitta::FrameSamplingOptions so;
+  so.native = true;
+  sagitta::FrameSampler s(clip, so);
+  cv::Mat bgr;
+  long long i = 0;
+  double t = 0;
+  while (s.Next(bgr, &i, &t) && i < 50) {
+  }
+  sagitta::BlobDetectorOptions o;
+  if (state.range(2) == 1) {
+    o.marker = sagitta::MarkerKind::kColor;
+    o.color_cue = sagitta::ColorCue::kChroma;
+  }
+  sagitta::BlobDetector det(o);
+  const sagitta::TrackOptions defaults;  // the tracker's acquisition level
+  const double level = std::max(defaults.min_level_floor, defaults.noise_snr * det.EstimateNoise(bgr));
+  std::vector<sagitta::Blob> blobs;
+  for (auto _ : state) {
+    blobs.clear();
+    det.Detect(bgr, cv::Rect(0, 0, bgr.cols, bgr.rows), &blobs, level, /*split_large=*/true);
+    benchmark::DoNotOptimize(blobs.data());
+  }
+  state.counters["blobs"] = static_cast<double>(blobs.size());
+}
+BENCHMARK(WholeFrameDetect)->Args({720, 20, 0})->Args({720, 20, 1})->Args({1080, 20, 0})->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

@@ -172,14 +172,21 @@ void BlobDetector::Detect(const cv::Mat& bgr, cv::Rect roi, std::vector<Blob>* o
     ToIntensity(bgr, roi, &intensity_);
     for (int ty = 0; ty < tiles_y; ++ty) {
       const int y0 = ty * kTile, rows = std::min(kTile, roi.height - y0);
-      intensity_.row(y0).copyTo(band_max_);
-      intensity_.row(y0).copyTo(band_min_);
+      // Plain loops over the rows (the compiler vectorises them; a library call per row cost
+      // more than the arithmetic).
+      band_max_.create(1, roi.width, CV_8UC1);
+      band_min_.create(1, roi.width, CV_8UC1);
+      uchar* bmax = band_max_.ptr<uchar>(0);
+      uchar* bmin = band_min_.ptr<uchar>(0);
+      std::copy_n(intensity_.ptr<uchar>(y0), roi.width, bmax);
+      std::copy_n(intensity_.ptr<uchar>(y0), roi.width, bmin);
       for (int k = 1; k < rows; ++k) {
-        cv::max(band_max_, intensity_.row(y0 + k), band_max_);
-        cv::min(band_min_, intensity_.row(y0 + k), band_min_);
+        const uchar* row = intensity_.ptr<uchar>(y0 + k);
+        for (int x = 0; x < roi.width; ++x) {
+          bmax[x] = std::max(bmax[x], row[x]);
+          bmin[x] = std::min(bmin[x], row[x]);
+        }
       }
-      const uchar* bmax = band_max_.ptr<uchar>(0);
-      const uchar* bmin = band_min_.ptr<uchar>(0);
       uchar* tmax = tiles_.ptr<uchar>(ty);
       uchar* tmin = screen_.ptr<uchar>(ty);
       for (int tx = 0; tx < tiles_x; ++tx) {
@@ -455,28 +462,38 @@ bool BlobDetector::Refine(const cv::Mat& intensity, cv::Point offset, const cv::
   const cv::Mat w = intensity(win);
 
   // Background: median of the window border (robust to a neighbour reaching into it).
-  std::vector<uchar> border;
-  border.reserve(2 * (w.cols + w.rows));
+  std::vector<uchar>& border = border_;
+  border.clear();
+  const uchar* top = w.ptr<uchar>(0);
+  const uchar* bottom = w.ptr<uchar>(w.rows - 1);
   for (int x = 0; x < w.cols; ++x) {
-    border.push_back(w.at<uchar>(0, x));
-    border.push_back(w.at<uchar>(w.rows - 1, x));
+    border.push_back(top[x]);
+    border.push_back(bottom[x]);
   }
   for (int y = 1; y + 1 < w.rows; ++y) {
-    border.push_back(w.at<uchar>(y, 0));
-    border.push_back(w.at<uchar>(y, w.cols - 1));
+    const uchar* row = w.ptr<uchar>(y);
+    border.push_back(row[0]);
+    border.push_back(row[w.cols - 1]);
   }
   std::nth_element(border.begin(), border.begin() + border.size() / 2, border.end());
   double bg = border[border.size() / 2];
-  {
-    // Spread of the background round the blob: 1.4826 x the median absolute deviation.
-    std::vector<int> dev(border.size());
-    for (size_t k = 0; k < border.size(); ++k) dev[k] = std::abs(static_cast<int>(border[k]) - static_cast<int>(bg));
-    std::nth_element(dev.begin(), dev.begin() + dev.size() / 2, dev.end());
-    blob->background_spread = 1.4826 * dev[dev.size() / 2];
-  }
+  // The peak: the first maximum in row-major order (as cv::minMaxLoc; a plain loop: most blobs
+  // of a textured background are rejected right after it, and the library call cost more).
   double peak = 0.0;
   cv::Point peak_at;
-  cv::minMaxLoc(intensity(bbox), nullptr, &peak, nullptr, &peak_at);
+  {
+    int best = -1;
+    for (int y = 0; y < bbox.height; ++y) {
+      const uchar* row = intensity.ptr<uchar>(bbox.y + y) + bbox.x;
+      for (int x = 0; x < bbox.width; ++x) {
+        if (row[x] > best) {
+          best = row[x];
+          peak_at = cv::Point(x, y);
+        }
+      }
+    }
+    peak = best;
+  }
   if (opened) {
     // The level the marker sits on (the opening at its peak): above the border's median when the
     // marker lies on or next to something bright and wide (skin, a light shirt). The refinement

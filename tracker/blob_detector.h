@@ -78,7 +78,6 @@ struct Blob {
   double width_px = 0.0;
   double peak = 0.0;          // marker-ness at the peak and of the local background
   double background = 0.0;
-  double background_spread = 0.0;  // robust spread (MAD) of the refinement window's border
   bool streak = false;        // accepted as a motion-blur streak, not as a disc
   bool touches_roi_border = false;  // the blob may extend beyond the searched region
   // Outer boundary at the refinement level (pixel centres, full-image coordinates) and its mean
@@ -143,6 +142,7 @@ class BlobDetector {
   cv::Mat chroma_max_;
   cv::Mat band_max_, band_min_;    // Detect's tile screen: one band of kTile rows
   std::vector<std::vector<cv::Point>> contours_, local_contours_;
+  std::vector<uchar> border_;  // Refine's window border (reused: most calls end after it)
 };
 
 }  // namespace sagitta
