@@ -17,6 +17,9 @@ namespace {
 constexpr int kNp = 9;
 using Params = std::array<double, kNp>;
 constexpr double kMinBlur = 0.2, kMaxBlur = 3.0;  // px
+// Multi-start: each of the 9 starts kScreenIterations iterations, then the kRefinedStarts best
+// up to kMaxIterations more.
+constexpr int kScreenIterations = 4, kRefinedStarts = 3, kMaxIterations = 30;
 
 double Logistic(double z) { return 1.0 / (1.0 + std::exp(-z)); }
 
@@ -38,7 +41,7 @@ class DiscResiduals final : public ceres::CostFunction {
     double* J = jacobians != nullptr ? jacobians[0] : nullptr;  // row-major, n x kNp
     for (size_t i = 0; i < xy_.size(); ++i) {
       const double dx = xy_[i].x - q[0], dy = xy_[i].y - q[1];
-      const double rho = std::max(std::hypot(dx, dy), 1e-9);
+      const double rho = std::max(std::sqrt(dx * dx + dy * dy), 1e-9);  // (std::hypot: 3x slower)
       const double zd = (radius_ - rho) / sd, zu = (c * dx + sn * dy + q[3]) / so;
       const double D = Logistic(zd), U = Logistic(zu);
       const double m = q[4] + (q[5] - q[4]) * U + (q[6] - q[5]) * U * D;
@@ -80,14 +83,16 @@ class DiscProblem {
       problem_->SetParameterUpperBound(q_.data(), k, kMaxBlur);
     }
     options_.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;  // 9 unknowns, a few hundred residuals
-    options_.max_num_iterations = 30;
+    options_.max_num_iterations = kMaxIterations;
     options_.function_tolerance = 1e-6;  // relative: the hand-written solver it replaced stopped there too
     options_.num_threads = 1;
     options_.logging_type = ceres::SILENT;
   }
-  // Sum of squared residuals at the minimum reached from `start`; the parameters in *q.
-  double Minimise(const Params& start, Params* q) {
+  // Sum of squared residuals at the point reached from `start` within `max_iterations`; the
+  // parameters in *q.
+  double Minimise(const Params& start, int max_iterations, Params* q) {
     q_ = start;
+    options_.max_num_iterations = max_iterations;
     ceres::Solver::Summary summary;
     ceres::Solve(options_, problem_.get(), &summary);
     *q = q_;
@@ -128,8 +133,13 @@ OccludedDiscFit FitOccludedDisc(const Blob& blob, double radius, cv::Rect image)
   // Starts: no occluder, and an edge from each of 8 directions at a depth matching the area.
   const double ratio = std::clamp(blob.area_px / (CV_PI * radius * radius), 0.3, 1.0);
   DiscProblem problem(xy, value, radius);
-  Params best{};
-  double best_cost = 1e300;
+  // Every start a few iterations, then the most promising ones to convergence (most starts lead
+  // into the same basin or a clearly worse one: solving all nine fully cost twice as much).
+  struct Trial {
+    double cost;
+    Params q;
+  };
+  std::vector<Trial> trials;
   for (int k = -1; k < 8; ++k) {
     const double th = k * CV_PI / 4;
     const double d0 = k < 0 ? 3 * radius : radius * (2 * ratio - 1);
@@ -137,8 +147,16 @@ OccludedDiscFit FitOccludedDisc(const Blob& blob, double radius, cv::Rect image)
     const double back = k < 0 ? 0.0 : 0.4 * radius * (1 - ratio);
     const Params start = {blob.center.x - back * std::cos(th), blob.center.y - back * std::sin(th), th, d0,
                           low, low, peak, 0.6, 0.6};
+    Trial t;
+    t.cost = problem.Minimise(start, kScreenIterations, &t.q);
+    trials.push_back(t);
+  }
+  std::stable_sort(trials.begin(), trials.end(), [](const Trial& a, const Trial& b) { return a.cost < b.cost; });
+  Params best{};
+  double best_cost = 1e300;
+  for (size_t k = 0; k < std::min<size_t>(kRefinedStarts, trials.size()); ++k) {
     Params q;
-    const double c = problem.Minimise(start, &q);
+    const double c = problem.Minimise(trials[k].q, kMaxIterations, &q);
     if (c < best_cost) {
       best_cost = c;
       best = q;
