@@ -193,6 +193,7 @@ void WriteTrackOutputs(const std::filesystem::path& dir, const TrackResult& res,
   for (int s = 0; s < 6; ++s) j["segment_length_px_at_labelling"][kSegNames[s]] = res.segment_length_px[s];
   j["marker_radius_px"] = res.mean_marker_radius_px;
   j["full_frame_detections"] = res.full_frame_detections;
+  j["unchanged_acquisition_frames"] = res.unchanged_acquisition_frames;
   j["unlabelled_frames_with_six_moving"] = res.unlabelled_frames_with_six_moving;
   j["camera"] = {{"moved", res.camera.moved},
                  {"max_shift_px", res.camera.max_shift_px},

@@ -11,6 +11,7 @@
 #include "core/error.h"
 #include "core/landmark_table.h"
 #include "tracker/acquisition.h"
+#include "tracker/change_gate.h"
 #include "tracker/leg_tracker.h"
 
 namespace sagitta {
@@ -231,6 +232,7 @@ struct Cue {
   double noise = 0.0;
   std::unique_ptr<Acquisition> acq;
   size_t max_moving = 0, max_any = 0;  // over the whole clip
+  std::vector<Blob> last_search;  // the last whole-frame search's blobs (the change gate reuses them)
 };
 
 AcquisitionThresholds ThresholdsFrom(const TrackOptions& opt) {
@@ -368,7 +370,7 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
     d.marker = kind;
     if (kind == MarkerKind::kColor && opt.detector.marker == MarkerKind::kAuto)
       d.color_cue = ColorCue::kChroma;
-    cues.push_back(Cue{kind, BlobDetector(d), 0.0, 0.0, nullptr, 0, 0});
+    cues.push_back(Cue{kind, BlobDetector(d), 0.0, 0.0, nullptr, 0, 0, {}});
   }
   cv::Mat bgr;  // the one frame buffer, reused
   long long index = 0;
@@ -594,6 +596,7 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
   };
 
   bool first_frame = true;
+  std::optional<ChangeGate> gate;
   double last_acq_t = std::numeric_limits<double>::quiet_NaN();  // the previous acquisition frame
   int since_full = opt.reacquire_every;
   std::vector<FrameDetections> evicted;
@@ -604,6 +607,10 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
         c.noise = c.detector.EstimateNoise(bgr);
         c.level = std::max(opt.min_level_floor, opt.noise_snr * c.noise);
       }
+      // The gate compares grey block means: the first look's noise (min(B, G, R) or chroma) is a
+      // bound on the grey noise's scale, not its value; the level is at least kMinLevel.
+      if (opt.acquisition_change_gate && !cues.empty())
+        gate.emplace(ChangeGateOptions{.noise_sigma = cues[0].noise, .max_interval_s = opt.gate_interval_s});
       first_frame = false;
     }
     if (!leg) {
@@ -615,13 +622,19 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
       std::vector<FrameDetections> left;
       std::vector<size_t> left_moving;
       bool primary = true;
+      const bool search = !gate || gate->NeedsSearch(bgr, f.time_s);
       for (Cue& c : cues) {
         if (!c.acq) continue;
         FrameDetections fc;
         fc.frame = f.frame;
         fc.time_s = f.time_s;
         fc.missed_before = f.missed_before;
-        c.detector.Detect(bgr, full, &fc.blobs, c.level, /*split_large=*/true);
+        if (search) {
+          c.detector.Detect(bgr, full, &fc.blobs, c.level, /*split_large=*/true);
+          c.last_search = fc.blobs;
+        } else {
+          fc.blobs = c.last_search;  // the view is unchanged: the same blobs
+        }
         evicted.clear();
         c.acq->Add(std::move(fc), &evicted);
         c.max_any = std::max(c.max_any, c.acq->max_any());
@@ -636,7 +649,7 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
         primary = false;
       }
       for (size_t k = 0; k < left.size(); ++k) no_subject(left[k], left_moving[k]);
-      ++res.full_frame_detections;
+      ++(search ? res.full_frame_detections : res.unchanged_acquisition_frames);
       if (user) {
         try_user_labels(false);
         continue;

@@ -62,6 +62,12 @@ struct TrackOptions {
   // marker has been unseen for pass_end_s, and acquisition starts again (several passes).
   double acquire_window_s = 2.0;
   double pass_end_s = 0.5;
+  // Acquisition's change gate (tracker/change_gate.h): a frame whose 4 x 4 block means differ
+  // from the last searched frame's by no more than noise is not searched again (the previous
+  // search's blobs stand for it), but a frame is searched at least every gate_interval_s.
+  // false: every acquisition frame searched in full.
+  bool acquisition_change_gate = true;
+  double gate_interval_s = 0.5;
   // Segment lengths may deviate from their reference by this fraction (+ 3 px) before an
   // assignment is rejected (skin markers move over the bone by a few percent).
   double length_tolerance = 0.15;
@@ -155,6 +161,8 @@ struct TrackResult {
   std::array<double, 6> segment_length_px{};
   double mean_marker_radius_px = 0.0;
   long long full_frame_detections = 0;  // frames searched in full (acquisition + re-acquisition)
+  // Acquisition frames the change gate found unchanged (the previous search's blobs reused).
+  long long unchanged_acquisition_frames = 0;
   // Frames outside every pass (never labelled) in which six or more moving (not static)
   // marker-like blobs were found: the subject may have been in view untracked (verdict review).
   long long unlabelled_frames_with_six_moving = 0;
