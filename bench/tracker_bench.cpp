@@ -1,15 +1,15 @@
 // Tracker throughput against the decoding ceiling, measured side by side in one run:
-//   - TrackVsDecode/<720|1080>/<crf>: each iteration decodes the clip alone (FrameSampler, every frame
+//   - TrackVsDecode/<720|1080>/<crf>/<seconds>: each iteration decodes the clip alone (FrameSampler, every frame
 //     to BGR) and then runs the whole tracker on it (decode + detect + label + track, overlays
 //     off), timing both; counters: decode_fps, track_fps and their ratio (goal >= 0.85), and the
 //     same ratio in process CPU time (cpu_ratio), which a loaded machine distorts less; minor
 //     page faults per frame of each (allocation churn).
-//   - Overlay/<720|1080>/20: the overlay pass (decode + draw + JPEG per frame + MP4); counter
+//   - Overlay/<720|1080>/20/4: the overlay pass (decode + draw + JPEG per frame + MP4); counter
 //     overlay_ms_per_frame = (overlay pass - decode alone) / frames.
 //   - OccludedDiscFitCost: one occluded-disc fit (tracker/occluded_disc.h) of a partly covered
 //     marker.
-// Clips: `sagitta synth` renders 4 s, 25 fps walking clips at 1280x720 and 1920x1080 (CRF 20
-// and 14, see the BENCHMARK lines) once into $TMPDIR/sagitta_tracker_bench/ (SAGITTA_EXE is
+// Clips: `sagitta synth` renders 4 s (and 10 s), 25 fps walking clips at 1280x720 and 1920x1080
+// (CRF 20 and 14, see the BENCHMARK lines) once into $TMPDIR/sagitta_tracker_bench/ (SAGITTA_EXE is
 // compiled in).
 #include <sys/resource.h>
 
@@ -34,16 +34,19 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-fs::path Clip(int height, int crf) {
+fs::path Clip(int height, int crf, int seconds = 4) {
   const char* tmp = std::getenv("TMPDIR");
-  const fs::path dir = fs::path(tmp ? tmp : "/tmp") / "sagitta_tracker_bench" /
-                       (std::to_string(height) + (crf == 20 ? "" : "_crf" + std::to_string(crf)));
+  std::string name = std::to_string(height);
+  if (crf != 20) name.append("_crf").append(std::to_string(crf));
+  if (seconds != 4) name.append("_").append(std::to_string(seconds)).append("s");
+  const fs::path dir = fs::path(tmp ? tmp : "/tmp") / "sagitta_tracker_bench" / name;
   const fs::path clip = dir / "clip.mp4";
   if (!fs::exists(clip)) {
     const int width = height * 16 / 9;
     const std::string cmd = std::string(SAGITTA_EXE) + " synth --no-calib --width " +
                             std::to_string(width) + " --height " + std::to_string(height) +
-                            " --crf " + std::to_string(crf) + " --out " + dir.string() + " > /dev/null";
+                            " --crf " + std::to_string(crf) + " --duration " + std::to_string(seconds) +
+                            " --out " + dir.string() + " > /dev/null";
     if (std::system(cmd.c_str()) != 0 || !fs::exists(clip)) return {};
   }
   return clip;
@@ -81,7 +84,8 @@ double DecodeOnce(const fs::path& clip, long long* frames) {
 // The clip of state.range(0) rows (rendered on first use) and tracking options for every frame;
 // nullopt (the benchmark marked skipped) when the clip cannot be rendered.
 std::optional<std::pair<fs::path, sagitta::TrackOptions>> Setup(benchmark::State& state) {
-  const fs::path clip = Clip(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  const fs::path clip = Clip(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
+                             state.range(2) > 0 ? static_cast<int>(state.range(2)) : 4);
   if (clip.empty()) {
     state.SkipWithError("could not render the synth clip");
     return std::nullopt;
@@ -150,10 +154,12 @@ void Overlay(benchmark::State& state) {
 // ../shared/PERFORMANCE_NOTES.md's decode ceilings (720p 8-12 Mb/s, 1080p 16-24 Mb/s). Decoding
 // cost follows the bitrate, the tracker's does not, so the ratio is quoted for both.
 BENCHMARK(TrackVsDecode)
-    ->ArgsProduct({{720, 1080}, {20, 14}})
+    ->ArgsProduct({{720, 1080}, {20, 14}, {4}})
+    ->Args({720, 20, 10})  // issue 10's speed bar is for clips of >= 10 s
+    ->Args({1080, 20, 10})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(5);
-BENCHMARK(Overlay)->Args({720, 20})->Args({1080, 20})->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK(Overlay)->Args({720, 20, 4})->Args({1080, 20, 4})->Unit(benchmark::kMillisecond)->Iterations(2);
 // One occluded-disc fit (tracker/occluded_disc.h: 9 Ceres solves from different starts) of a
 // 6 px-radius marker 40 % covered by a vertical edge: what a partly covered marker costs.
 void OccludedDiscFitCost(benchmark::State& state) {
