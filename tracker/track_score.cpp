@@ -50,8 +50,8 @@ TrackScore ScoreTrack(const TimeSeries& tracked, const TimeSeries& truth, const 
   std::map<long long, std::size_t> truth_row;
   for (std::size_t r = 0; r < truth.rows(); ++r) truth_row[truth.frame()[r]] = r;
 
-  double sum2 = 0.0, sum2_unblurred = 0.0, sum2_streak = 0.0;
-  std::array<double, kNumLandmarks> sum2_l{};
+  double sum2 = 0.0, sum2_unblurred = 0.0, sum2_streak = 0.0, sum2_fill = 0.0;
+  std::array<double, kNumLandmarks> sum2_l{}, sum2_fill_l{};
   std::array<bool, kNumLandmarks> in_swap{};
   for (std::size_t r = 0; r < tracked.rows(); ++r) {
     const auto it = truth_row.find(tracked.frame()[r]);
@@ -84,6 +84,11 @@ TrackScore ScoreTrack(const TimeSeries& tracked, const TimeSeries& truth, const 
       }
       if (swapped && !in_swap[i]) ++s.swap_events;
       in_swap[i] = swapped;
+      if ((*k.status)[r] == "filled" && std::isfinite(e)) {
+        ++pl.filled;
+        sum2_fill_l[i] += e * e;
+        pl.max_filled_px = std::max(pl.max_filled_px, e);
+      }
       if (!vis) continue;
       ++pl.visible;
       if (!trk || !std::isfinite(e)) continue;
@@ -110,6 +115,10 @@ TrackScore ScoreTrack(const TimeSeries& tracked, const TimeSeries& truth, const 
   for (int i = 0; i < kNumLandmarks; ++i) {
     LandmarkTrackScore& pl = s.per_landmark[i];
     if (pl.tracked > 0) pl.rms_px = std::sqrt(sum2_l[i] / pl.tracked);
+    if (pl.filled > 0) pl.rms_filled_px = std::sqrt(sum2_fill_l[i] / pl.filled);
+    s.filled += pl.filled;
+    sum2_fill += sum2_fill_l[i];
+    s.max_filled_px = std::max(s.max_filled_px, pl.max_filled_px);
     s.visible += pl.visible;
     s.tracked += pl.tracked;
     s.wrong_tracked += pl.wrong_tracked;
@@ -119,6 +128,7 @@ TrackScore ScoreTrack(const TimeSeries& tracked, const TimeSeries& truth, const 
   }
   s.tracked_fraction = s.visible > 0 ? static_cast<double>(s.tracked) / s.visible : 0.0;
   if (s.tracked > 0) s.rms_px = std::sqrt(sum2 / s.tracked);
+  if (s.filled > 0) s.rms_filled_px = std::sqrt(sum2_fill / s.filled);
   if (s.unblurred > 0) s.rms_unblurred_px = std::sqrt(sum2_unblurred / s.unblurred);
   if (s.streaks > 0) s.rms_streak_px = std::sqrt(sum2_streak / s.streaks);
   if (std::isfinite(s.acquired_s)) s.acquisition_delay_s = s.acquired_s - s.fully_in_view_s;

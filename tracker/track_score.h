@@ -18,6 +18,8 @@
 //   swapped                tracked marker-frames nearer another landmark's truth than their own
 //                          (a label swap); swap_events counts the runs of such frames
 //   hidden_tracked         tracked marker-frames whose marker is hidden (visible = 0)
+//   filled, rms_filled_px  marker-frames reported `filled` (a gap bridged by interpolation,
+//                          visible or hidden) and their distance from truth
 //   fully_in_view_s        time of the first scored frame with all landmarks visible
 //   acquired_s             time of the first scored frame at or after fully_in_view_s in which
 //                          every visible landmark is tracked within wrong_px of its truth
@@ -45,6 +47,8 @@ struct LandmarkTrackScore {
   int visible = 0, tracked = 0;  // visible marker-frames, of them tracked
   int wrong_tracked = 0, swapped = 0, hidden_tracked = 0;
   double rms_px = 0.0, max_px = 0.0;
+  int filled = 0;
+  double rms_filled_px = 0.0, max_filled_px = 0.0;
 };
 
 struct TrackScore {
@@ -57,6 +61,8 @@ struct TrackScore {
   double rms_unblurred_px = 0.0, rms_streak_px = 0.0;
   double max_streak_len_px = 0.0;     // longest truth streak among the scored marker-frames
   int wrong_tracked = 0, swapped = 0, swap_events = 0, hidden_tracked = 0;
+  int filled = 0;  // summed over landmarks; RMS and max over all of them
+  double rms_filled_px = 0.0, max_filled_px = 0.0;
   double fully_in_view_s = std::numeric_limits<double>::infinity();
   double acquired_s = std::numeric_limits<double>::infinity();
   double acquisition_delay_s = std::numeric_limits<double>::infinity();

@@ -46,8 +46,7 @@ TEST_P(SynthClip, MeetsTheTrackingBars) {
       last_t = f.frame;
     }
   // Trochanter arm-swing gaps while the body is in view must be filled (the gaps are <= 6).
-  double fill2 = 0;
-  int filled = 0, gap_frames_unfilled = 0;
+  int gap_frames_unfilled = 0;
   for (const TrackedFrame& f : res.frames) {
     const size_t r = row.at(f.frame);
     EXPECT_NEAR(f.time_s, truth.time_s()[r], 1e-6) << "frame " << f.frame;
@@ -59,17 +58,14 @@ TEST_P(SynthClip, MeetsTheTrackingBars) {
         f.points[LandmarkIndex(Landmark::kShoulder)].status != MarkerStatus::kTracked) {
       continue;
     }
-    const TrackedPoint& p = f.points[LandmarkIndex(Landmark::kTrochanter)];
-    if (p.status == MarkerStatus::kFilled) {
-      fill2 += std::pow(cv::norm(p.p - t), 2);
-      ++filled;
-    } else {
-      ++gap_frames_unfilled;
-    }
+    if (f.points[LandmarkIndex(Landmark::kTrochanter)].status != MarkerStatus::kFilled) ++gap_frames_unfilled;
   }
-  // Positions, swaps, hidden-but-tracked: the one scoring helper (tracker/track_score.h).
+  // Positions, swaps, hidden-but-tracked, the filled frames' error: the one scoring helper
+  // (tracker/track_score.h).
   const TrackScore score = ScoreTrack(TrackTable(res), truth);
-  const double fill_rms = filled ? std::sqrt(fill2 / filled) : 0.0;
+  const LandmarkTrackScore& troch = score.per_landmark[LandmarkIndex(Landmark::kTrochanter)];
+  const int filled = troch.filled;
+  const double fill_rms = troch.rms_filled_px;
   std::printf("[ figures  ] %s %s: frames %zu, RMS %.3f px, max %.3f px, tracked %d/%d = %.2f %%, "
               "hidden tracked %d, swaps %d, wrong-but-tracked %d, trochanter filled %d (RMS %.2f px), unfilled %d\n",
               GetParam().fixture, GetParam().native ? "native" : "25 Hz", res.frames.size(), score.rms_px,

@@ -13,48 +13,37 @@
 #include "core/csv.h"
 #include "core/error.h"
 #include "tracker/test_clip.h"
+#include "tracker/track_score.h"
 
 namespace sagitta {
 namespace {
 namespace fs = std::filesystem;
 
-struct Scored {
-  double rms = 0, max = 0;
-  int visible = 0, tracked_visible = 0, hidden_tracked = 0, swaps = 0;
-  double fill_rms = 0;
-  int filled = 0;
-};
-
-Scored Score(const TrackResult& r, const std::vector<testclip::WalkerFrame>& truth, double fps) {
-  Scored s;
-  double sum2 = 0, fsum2 = 0;
-  for (const TrackedFrame& f : r.frames) {
-    const testclip::WalkerFrame& t = truth.at(f.frame);
-    EXPECT_NEAR(f.time_s, f.frame / fps, 1e-6);
-    for (int l = 0; l < kNumLandmarks; ++l) {
-      const TrackedPoint& p = f.points[l];
-      const bool hidden = l == 1 && t.trochanter_hidden;
-      const double e = cv::norm(p.p - t.p[l]);
-      if (p.status == MarkerStatus::kTracked) {
-        // A swap: the reported point is nearer another landmark's truth than its own.
-        for (int o = 0; o < kNumLandmarks; ++o)
-          if (o != l && cv::norm(p.p - t.p[o]) < e) ++s.swaps;
-      }
-      if (hidden) {
-        if (p.status == MarkerStatus::kTracked) ++s.hidden_tracked;
-        if (p.status == MarkerStatus::kFilled) { fsum2 += e * e; ++s.filled; }
-        continue;
-      }
-      ++s.visible;
-      if (p.status != MarkerStatus::kTracked) continue;
-      ++s.tracked_visible;
-      sum2 += e * e;
-      s.max = std::max(s.max, e);
+// The walker's truth as synth's truth_px.csv would hold it (the trochanter hidden under its
+// occluder), for the one scoring helper (tracker/track_score.h).
+TimeSeries TruthTable(const std::vector<testclip::WalkerFrame>& truth, double fps) {
+  std::vector<double> t;
+  std::vector<long long> f;
+  for (size_t k = 0; k < truth.size(); ++k) t.push_back(k / fps), f.push_back(static_cast<long long>(k));
+  TimeSeries ts(t, f);
+  for (Landmark l : kAllLandmarks) {
+    const int i = LandmarkIndex(l);
+    std::vector<double> x, y, vis;
+    for (const testclip::WalkerFrame& w : truth) {
+      x.push_back(w.p[i].x);
+      y.push_back(w.p[i].y);
+      vis.push_back(l == Landmark::kTrochanter && w.trochanter_hidden ? 0.0 : 1.0);
     }
+    ts.AddColumn(LandmarkColumnX(l, "px"), x);
+    ts.AddColumn(LandmarkColumnY(l, "px"), y);
+    ts.AddColumn(std::string(LandmarkName(l)) + "_visible", vis);
   }
-  s.rms = std::sqrt(sum2 / std::max(1, s.tracked_visible));
-  s.fill_rms = s.filled ? std::sqrt(fsum2 / s.filled) : 0;
-  return s;
+  return ts;
+}
+
+TrackScore Score(const TrackResult& r, const std::vector<testclip::WalkerFrame>& truth, double fps) {
+  for (const TrackedFrame& f : r.frames) EXPECT_NEAR(f.time_s, f.frame / fps, 1e-6);
+  return ScoreTrack(TrackTable(r), TruthTable(truth, fps));
 }
 
 class TrackerClip : public ::testing::TestWithParam<bool> {};
@@ -71,14 +60,15 @@ TEST_P(TrackerClip, TracksRenderedWalkerAgainstTruth) {
   EXPECT_EQ(r.right_to_left, o.right_to_left);
   ASSERT_EQ(r.static_blobs.size(), 1u);  // the static disc (the stripe is not round)
   EXPECT_NEAR(r.static_blobs[0].x, o.size.width * 0.5 + 0.3, 0.5);
-  const Scored s = Score(r, truth, o.fps);
-  EXPECT_EQ(s.swaps, 0);
+  const TrackScore s = Score(r, truth, o.fps);
+  EXPECT_EQ(s.swapped, 0);
   EXPECT_EQ(s.hidden_tracked, 0);
-  EXPECT_LE(s.rms, 0.3);
-  EXPECT_LE(s.max, 1.5);
-  EXPECT_GE(s.tracked_visible, 0.995 * s.visible);
-  EXPECT_EQ(s.filled, 5);
-  EXPECT_LE(s.fill_rms, 2.0);
+  EXPECT_LE(s.rms_px, 0.3);
+  EXPECT_LE(s.max_px, 1.5);
+  EXPECT_GE(s.tracked_fraction, 0.995);
+  EXPECT_EQ(s.filled, 5);  // the 5 hidden trochanter frames, bridged
+  EXPECT_EQ(s.per_landmark[LandmarkIndex(Landmark::kTrochanter)].filled, 5);
+  EXPECT_LE(s.rms_filled_px, 2.0);
 }
 
 INSTANTIATE_TEST_SUITE_P(BothDirections, TrackerClip, ::testing::Values(false, true));
@@ -102,8 +92,8 @@ TEST(Tracker, LongGapStaysLost) {
   }
   EXPECT_EQ(lost, 12);
   // Re-acquired after the gap.
-  const Scored s = Score(r, truth, o.fps);
-  EXPECT_GE(s.tracked_visible, 0.995 * s.visible);
+  const TrackScore s = Score(r, truth, o.fps);
+  EXPECT_GE(s.tracked_fraction, 0.995);
 }
 
 TEST(Tracker, TooFewOrNoMarkersAreProcessingErrors) {
@@ -151,9 +141,9 @@ TEST(Tracker, UserLabelsOverrideAutomaticLabelling) {
   const TrackResult r = TrackVideo(clip, opt);
   EXPECT_TRUE(r.labels_from_user);
   EXPECT_EQ(r.label_frame, 30);
-  const Scored s = Score(r, truth, o.fps);
-  EXPECT_EQ(s.swaps, 0);
-  EXPECT_GE(s.tracked_visible, 0.995 * s.visible);
+  const TrackScore s = Score(r, truth, o.fps);
+  EXPECT_EQ(s.swapped, 0);
+  EXPECT_GE(s.tracked_fraction, 0.995);
   // A label far from any marker is an input error naming the landmark.
   {
     std::ofstream out(csv);
