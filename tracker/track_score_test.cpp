@@ -119,11 +119,11 @@ TEST(TrackScore, CountsWrongSwapsLostAndSplitsStreaks) {
   // Streaks: heel frames tracked 8 (0.1 px) + frame 8 (1 px); frame 5 filled.
   EXPECT_EQ(s.streaks, kFrames - 1);
   EXPECT_NEAR(s.rms_streak_px, std::sqrt((8 * 0.01 + 1.0) / 9.0), 1e-12);
-  // The filled heel of frame 5: 0.1 px in x (the base offset) and 3 px in y from its truth.
+  // The filled heel of frame 5: 3 px from its truth (an edit replaces the 0.1 px base offset).
   EXPECT_EQ(s.filled, 1);
   EXPECT_EQ(s.per_landmark[LandmarkIndex(L::kHeel)].filled, 1);
-  EXPECT_NEAR(s.rms_filled_px, std::sqrt(0.01 + 9.0), 1e-12);
-  EXPECT_NEAR(s.max_filled_px, std::sqrt(0.01 + 9.0), 1e-12);
+  EXPECT_NEAR(s.rms_filled_px, 3.0, 1e-12);
+  EXPECT_NEAR(s.max_filled_px, 3.0, 1e-12);
   // Acquired at frame 2 (all visible, all within 3 px).
   EXPECT_NEAR(s.acquired_s, 0.2, 1e-12);
   const auto failed = FailedBars(s);
