@@ -28,7 +28,7 @@ struct RunArgs {
   std::string calib_images;
   CalibrateFlags cal;
   // track
-  std::string rate = "25", marker = "auto", hsv_low, hsv_high, labels;
+  std::string rate = "25", marker = "auto", hsv_low, hsv_high, labels, landmarks;
   double threshold = -1;  // not given: as `sagitta track`
   int max_gap = 6, overlay_every = 1;
   bool no_overlays = false, no_overlay_video = false;
@@ -97,6 +97,7 @@ PipelineOptions ToOptions(const RunArgs& a) {
     o.track.sampling.rate_hz = ParseNumber(a.rate, "--rate", "a rate in Hz or 'native'");
   }
   ApplyMarkerOptions(a.marker, a.hsv_low, a.hsv_high, a.threshold, &o.track.detector);  // as `sagitta track`
+  if (!a.landmarks.empty()) o.track.landmarks = ParseLandmarkSet(a.landmarks);
   o.track.labels_csv = a.labels;
   o.track.max_gap_frames = a.max_gap;
   o.overlays = !a.no_overlays;
@@ -223,6 +224,7 @@ void AddRunCommand(CLI::App& root) {
   cmd->add_option("--hsv-high", a->hsv_high, "Color markers: upper HSV bound H,S,V")->group(trk);
   cmd->add_option("--threshold", a->threshold, "Fixed level 1..254 (default 200 with white; adaptive with auto)")->group(trk);
   cmd->add_option("--labels", a->labels, "CSV with approximate positions in one frame (manual labelling)")->group(trk);
+  cmd->add_option("--landmarks", a->landmarks, "The landmarks carrying a marker, comma-separated (default all six)")->group(trk);
   cmd->add_option("--max-gap", a->max_gap, "Fill gaps of up to N frames")->capture_default_str()->group(trk);
   cmd->add_flag("--no-overlays", a->no_overlays, "Skip the overlay images and video")->group(trk);
   cmd->add_option("--overlay-every", a->overlay_every, "An overlay image every N frames (0 = none)")->group(trk);

@@ -12,6 +12,7 @@
 #include "dynamics/truth_loads.h"
 #include "synth/random_scene.h"
 #include "synth/synth.h"
+#include "tracker/tracker.h"
 
 namespace sagitta::cli {
 namespace {
@@ -34,7 +35,8 @@ void AddSynthCommand(CLI::App& root) {
   struct Args {
     std::string out;
     synth::SynthOptions options;
-    std::string marker_color;
+    std::string marker_color, landmarks;
+    bool extra_markers = false;
     bool no_occlusion = false;
     bool occlusion = false;
     std::uint64_t random_scene = 0;
@@ -70,6 +72,11 @@ void AddSynthCommand(CLI::App& root) {
                   "peak-to-peak, as on people) or none")
       ->capture_default_str();
   cmd->add_flag("!--no-calib", o.calibration_images, "Skip the calibration images (calib/)");
+  cmd->add_option("--landmarks", args->landmarks,
+                  "The landmarks carrying a marker, comma-separated (default all six); truth_px.csv has "
+                  "only their columns");
+  cmd->add_flag("--extra-markers", args->extra_markers,
+                "Three more markers on the body (pelvis ASIS, mid-thigh, mid-shank), not in any truth file");
   auto* random = cmd->add_option("--random-scene", args->random_scene,
                                  "Draw every filming condition from this seed (domain randomisation, docs/synth.md "
                                  "\"Random scenes\"); only --out, --max-lead-in, --max-duration, --max-height combine");
@@ -110,6 +117,9 @@ void AddSynthCommand(CLI::App& root) {
       opt.occlusion = !args->no_occlusion;
       if (!args->marker_color.empty()) opt.marker_rgb = ParseRgb(args->marker_color);
     }
+    // A marker subset and extras on a random scene too (the scene draws neither).
+    if (!args->landmarks.empty()) opt.landmarks = ParseLandmarkSet(args->landmarks, "--landmarks", false);
+    opt.extra_markers = args->extra_markers;
     opt.Check();
     StagedOutput out(args->out, {}, SynthOutputPolicy(args->force));
     const synth::SynthSummary s = synth::SynthesizeDataset(opt, out.path());

@@ -23,7 +23,7 @@ void AddTrackCommand(CLI::App& root) {
   CLI::App* cmd = root.add_subcommand(
       "track", "detect, label and track the six landmarks of a side-view gait clip");
   struct Args {
-    std::string video, out, calib, rate = "25", marker = "auto", hsv_low, hsv_high, labels;
+    std::string video, out, calib, rate = "25", marker = "auto", hsv_low, hsv_high, labels, landmarks;
     double threshold = -1;  // not given
     int max_gap = 6;
     bool overlays = false, no_overlay_video = false, force = false, strict = false, quiet = false;
@@ -50,6 +50,10 @@ void AddTrackCommand(CLI::App& root) {
   cmd->add_option("--labels", a->labels,
                   "CSV with one row (frame,time_s,<landmark>_x_px,<landmark>_y_px): approximate "
                   "positions in that frame, overriding automatic labelling");
+  cmd->add_option("--landmarks", a->landmarks,
+                  "the landmarks carrying a marker, comma-separated (default all six: shoulder,"
+                  "trochanter,condyle,malleolus,heel,metatarsal), e.g. trochanter,condyle,malleolus,"
+                  "metatarsal; landmarks_px.csv then has only their columns");
   cmd->add_option("--max-gap", a->max_gap, "fill gaps of up to N frames (default 6); longer stay lost");
   cmd->add_flag("--overlays", a->overlays, "write overlays to DIR/overlays (images, MP4, contact sheet)");
   cmd->add_option("--overlay-every", a->overlay_every, "with --overlays: an image every N frames (default 1, 0 = none)");
@@ -73,6 +77,7 @@ void AddTrackCommand(CLI::App& root) {
     }
     ApplyMarkerOptions(a->marker, a->hsv_low, a->hsv_high, a->threshold, &opt.detector);
     opt.sampling.strict = a->strict;
+    if (!a->landmarks.empty()) opt.landmarks = ParseLandmarkSet(a->landmarks);
     opt.labels_csv = a->labels;
     if (!a->labels.empty()) {  // an upright walker: a swapped row is caught before tracking
       CheckBodyOrder(ReadLandmarkCsv(a->labels), true, a->labels, "a swapped --labels entry?");
@@ -99,7 +104,7 @@ void AddTrackCommand(CLI::App& root) {
     ReportForeignEntries(out);
     double tracked = 0;
     for (const LandmarkSummary& s : res.summary) tracked += s.tracked_fraction;
-    const double tracked_percent = std::lround(1000 * tracked / kNumLandmarks) / 10.0;
+    const double tracked_percent = std::lround(1000 * tracked / LandmarkCount(res.landmarks)) / 10.0;
     if (a->json) {
       nlohmann::json j = {{"out", a->out},
                           {"landmarks_px", (fs::path(a->out) / "landmarks_px.csv").string()},
@@ -108,6 +113,7 @@ void AddTrackCommand(CLI::App& root) {
                           {"rate_hz", res.rate_hz},
                           {"walking_direction", res.right_to_left ? "right_to_left" : "left_to_right"},
                           {"passes", res.passes.size()},
+                          {"landmarks", LandmarkSetText(res.landmarks)},
                           {"marker", MarkerKindName(res.marker)},
                           {"tracked_percent", tracked_percent},
                           {"verdict", TrackVerdictName(res.verdict)},

@@ -312,9 +312,18 @@ void SceneRenderer::AddNoise(cv::Mat& img, std::uint64_t stream) const {
   cv::add(img, noise, img, cv::noArray(), img.type());
 }
 
+std::array<cv::Point3d, kNumExtraMarkers> ExtraMarkerPositions(const std::array<cv::Point3d, kNumLandmarks>& L,
+                                                                double mirror, double body_scale) {
+  const cv::Point3d tr = L[LandmarkIndex(Landmark::kTrochanter)], co = L[LandmarkIndex(Landmark::kCondyle)];
+  const cv::Point3d ma = L[LandmarkIndex(Landmark::kMalleolus)];
+  return {tr + cv::Point3d(0.09 * body_scale * mirror, 0.07 * body_scale, 0.0), 0.5 * (tr + co), 0.5 * (co + ma)};
+}
+
 std::vector<std::vector<cv::Point>> SceneRenderer::DrawBody(
     const BodyPose& pose, double mirror, cv::Mat& out, const std::array<std::vector<cv::Point2d>, kNumLandmarks>* markers,
-    const std::array<double, kNumLandmarks>& radius, bool passer) const {
+    const std::array<double, kNumLandmarks>& radius, bool passer,
+    const std::array<std::vector<cv::Point2d>, kNumExtraMarkers>* extras,
+    const std::array<double, kNumExtraMarkers>& extra_radius) const {
   // The near limbs' outlines follow the skin markers (the soft tissue they sit on moves with
   // them); the far leg is drawn on its skeleton (it has no markers).
   const auto& L = pose.landmark;
@@ -366,13 +375,17 @@ std::vector<std::vector<cv::Point>> SceneRenderer::DrawBody(
   const cv::Vec3b marker = Gained(o.marker_bgr, o);
   if (markers != nullptr) {
     for (int i = 0; i < kNumLandmarks; ++i) {
-      if (i == shoulder || (*markers)[i].empty()) continue;
+      if (i == shoulder || (*markers)[i].empty() || !o.landmarks[i]) continue;
       DrawMarkerDisc(out, (*markers)[i], radius[i], o.marker_blur_px, marker, o.marker_look);
     }
   }
+  if (extras != nullptr) {
+    for (int e = 0; e < kNumExtraMarkers; ++e)
+      if (!(*extras)[e].empty()) DrawMarkerDisc(out, (*extras)[e], extra_radius[e], o.marker_blur_px, marker, o.marker_look);
+  }
   std::vector<std::vector<cv::Point>> arm_polys;
   if (occlusion) draw_arm(pose.near_arm, 1.0, &arm_polys);
-  if (markers != nullptr && !(*markers)[shoulder].empty()) {
+  if (markers != nullptr && !(*markers)[shoulder].empty() && o.landmarks[shoulder]) {
     DrawMarkerDisc(out, (*markers)[shoulder], radius[shoulder], o.marker_blur_px, marker, o.marker_look);
   }
   return arm_polys;
@@ -437,6 +450,31 @@ FrameTruth SceneRenderer::Render(const Walk& walk, double t, int frame_index, cv
       for (int i = 0; i < kNumLandmarks; ++i) truth.streak_px[i] = cv::norm(pe[kNumLandmarks + i] - pe[i]);
     }
   }
+  // The extra markers' image centres at n sub-exposure times over [a, b], and their radii.
+  std::array<double, kNumExtraMarkers> extra_radius{};
+  if (options_.extra_markers) {
+    const auto e = ExtraMarkerPositions(L, walk.Mirror(), options_.body_scale);
+    for (int k = 0; k < kNumExtraMarkers; ++k)
+      extra_radius[k] = 0.5 * options_.marker_diameter_m * camera_.PixelsPerMetre(e[k]);
+  }
+  auto extra_samples = [&](double a, double b, int ns) {
+    std::array<std::vector<cv::Point2d>, kNumExtraMarkers> samples;
+    if (!options_.extra_markers) return samples;
+    std::vector<cv::Point3d> pts;
+    for (int s = 0; s < ns; ++s) {
+      const double ts = ns == 1 ? 0.5 * (a + b) : a + (b - a) * double(s) / (ns - 1);
+      std::array<cv::Point3d, kNumLandmarks> at;
+      for (const auto l : kAllLandmarks) at[LandmarkIndex(l)] = walk.Landmark(l, ts);
+      for (const cv::Point3d& q : ExtraMarkerPositions(at, walk.Mirror(), options_.body_scale)) pts.push_back(q);
+    }
+    const auto px = camera_.Project(pts);
+    for (int k = 0; k < kNumExtraMarkers; ++k) {
+      for (int s = 0; s < ns; ++s) samples[k].push_back(px[s * kNumExtraMarkers + k]);
+      const cv::Point2d c = samples[k][ns / 2];
+      if (!(c.x > -40 && c.y > -40 && c.x < camera_.width + 40 && c.y < camera_.height + 40)) samples[k].clear();
+    }
+    return samples;
+  };
   // Marker image centres at n sub-exposure times over [a, b] (the classic: 7 over the exposure).
   auto marker_samples = [&](double a, double b, int ns) {
     std::array<std::vector<cv::Point2d>, kNumLandmarks> samples;
@@ -456,7 +494,8 @@ FrameTruth SceneRenderer::Render(const Walk& walk, double t, int frame_index, cv
     if (passer != nullptr) DrawBody(ShiftZ(passer->PoseAt(t), options_.passer_z_m), passer->Mirror(), out, nullptr, truth.radius_px, true);
     const int ns = options_.exposure_s > 0 ? std::max(1, options_.motion_samples) : 1;
     const auto samples = marker_samples(t - 0.5 * options_.exposure_s, t + 0.5 * options_.exposure_s, ns);
-    arm_polys = DrawBody(pose, walk.Mirror(), out, &samples, truth.radius_px, false);
+    const auto extras = extra_samples(t - 0.5 * options_.exposure_s, t + 0.5 * options_.exposure_s, ns);
+    arm_polys = DrawBody(pose, walk.Mirror(), out, &samples, truth.radius_px, false, &extras, extra_radius);
   } else {
     // Whole-frame motion blur: average sub-frame renders over the exposure, centred on t, in the
     // box the bodies sweep (the rest of the frame is static background).
@@ -498,7 +537,8 @@ FrameTruth SceneRenderer::Render(const Walk& walk, double t, int frame_index, cv
       if (!roi.empty() && k > 0) background_(roi).copyTo(out(roi));
       if (passer != nullptr) DrawBody(ShiftZ(passer->PoseAt(tm), options_.passer_z_m), passer->Mirror(), out, nullptr, truth.radius_px, true);
       const auto samples = marker_samples(ta, tb, nm);
-      DrawBody(walk.PoseAt(tm), walk.Mirror(), out, &samples, truth.radius_px, false);
+      const auto extras = extra_samples(ta, tb, nm);
+      DrawBody(walk.PoseAt(tm), walk.Mirror(), out, &samples, truth.radius_px, false, &extras, extra_radius);
       if (!roi.empty()) cv::accumulate(out(roi), acc);
     }
     if (!roi.empty()) acc.convertTo(out(roi), CV_8UC3, 1.0 / nsub);

@@ -70,7 +70,22 @@ struct SceneOptions {
   bool occlusion = true;                // near arm in front of the body (else drawn behind it)
   double hidden_fraction = 0.5;         // a marker more than this fraction covered is hidden
   std::uint64_t seed = 1;               // background texture and noise
+  // The landmarks carrying a marker (a lab's marker subset): the others are not drawn (their
+  // truth positions are still computed).
+  std::array<bool, kNumLandmarks> landmarks = {true, true, true, true, true, true};
+  // Extra markers on the body, not landmarks (absent from every truth file), the landmarks'
+  // look and size: ExtraMarkerPositions.
+  bool extra_markers = false;
 };
+
+// The extra markers of SceneOptions::extra_markers, lab frame, m, from the near-side skin
+// markers (shoulder .. metatarsal) of a pose: a pelvis (ASIS) marker 0.09 m anterior of and
+// 0.07 m above the trochanter (x body_scale, anterior = the walking direction `mirror`), a
+// thigh-cluster marker midway between trochanter and condyle, a shank marker midway between
+// condyle and malleolus.
+inline constexpr int kNumExtraMarkers = 3;
+std::array<cv::Point3d, kNumExtraMarkers> ExtraMarkerPositions(const std::array<cv::Point3d, kNumLandmarks>& landmark,
+                                                                double mirror, double body_scale);
 
 struct FrameTruth {
   std::array<cv::Point2d, kNumLandmarks> px;       // distorted image, marker centre at frame time
@@ -108,9 +123,13 @@ class SceneRenderer {
 
   // Draws the body of `pose` (markers if `markers` holds their sub-exposure image centres,
   // radii) back to front into out; returns the near arm's polygons.
+  // `extras`: the extra markers' sub-exposure image centres (empty: none), drawn like the
+  // landmarks' markers with radius extra_radius.
   std::vector<std::vector<cv::Point>> DrawBody(const BodyPose& pose, double mirror, cv::Mat& out,
                                                const std::array<std::vector<cv::Point2d>, kNumLandmarks>* markers,
-                                               const std::array<double, kNumLandmarks>& radius, bool passer) const;
+                                               const std::array<double, kNumLandmarks>& radius, bool passer,
+                                               const std::array<std::vector<cv::Point2d>, kNumExtraMarkers>* extras = nullptr,
+                                               const std::array<double, kNumExtraMarkers>& extra_radius = {}) const;
 };
 
 // Draws an antialiased disc of radius r centred at `centres` (averaged: motion blur) with an

@@ -1,5 +1,6 @@
 #include "synth/synth.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <numbers>
@@ -78,6 +79,8 @@ void SynthOptions::Check() const {
   SAGITTA_CHECK_OPTION(std::isfinite(marker_blur_px) && marker_blur_px >= 0.0 && marker_blur_px <= 3.0,
                        "marker-blur-px", marker_blur_px, "in [0, 3] px");
   SAGITTA_CHECK_OPTION(crf >= 0 && crf <= 51, "crf", crf, "in [0, 51]");
+  SAGITTA_CHECK_OPTION(std::count(landmarks.begin(), landmarks.end(), true) >= 1, "landmarks", "(none)",
+                       "at least one landmark");
   SAGITTA_CHECK_OPTION(skin_artefact == "none" || skin_artefact == "small" || skin_artefact == "realistic",
                        "skin-artefact", skin_artefact, "none, small or realistic");
   SAGITTA_CHECK_OPTION(std::isfinite(gain) && gain >= 0.2 && gain <= 3.0, "gain", gain, "in [0.2, 3]");
@@ -198,6 +201,8 @@ SceneOptions SynthScene::MakeSceneOptions(const SynthOptions& o, const CameraMod
   s.noise_sigma = o.noise;
   s.occlusion = o.occlusion;
   s.seed = o.seed;
+  s.landmarks = o.landmarks;
+  s.extra_markers = o.extra_markers;
   if (o.marker == "matte") {
     s.marker_look = MarkerLook::kMatte;
     s.marker_bgr = cv::Vec3b(225, 225, 225);
@@ -345,11 +350,13 @@ SynthSummary SynthesizeDataset(const SynthOptions& options, const fs::path& out_
         if (hidden[i][f]) ++summary.hidden_frames[i];
       }
       const std::string name(LandmarkName(l));
-      px.AddColumn(LandmarkColumnX(l, "px"), x);
-      px.AddColumn(LandmarkColumnY(l, "px"), y);
-      px.AddColumn(name + "_visible", vis);
-      px.AddColumn(name + "_covered", cov);
-      px.AddColumn(name + "_streak_px", streak);
+      if (options.landmarks[i]) {  // a marker subset: truth of the markers drawn only
+        px.AddColumn(LandmarkColumnX(l, "px"), x);
+        px.AddColumn(LandmarkColumnY(l, "px"), y);
+        px.AddColumn(name + "_visible", vis);
+        px.AddColumn(name + "_covered", cov);
+        px.AddColumn(name + "_streak_px", streak);
+      }
       m.AddColumn(LandmarkColumnX(l, "m"), mx[i]);
       m.AddColumn(LandmarkColumnY(l, "m"), my[i]);
       bone_m.AddColumn(LandmarkColumnX(l, "m"), bx[i]);
@@ -433,6 +440,7 @@ SynthSummary SynthesizeDataset(const SynthOptions& options, const fs::path& out_
     // --- synth.json (last: its presence marks a complete dataset) ----------------------------
     nlohmann::json occl = nlohmann::json::object(), hid = nlohmann::json::object();
     for (const auto l : kAllLandmarks) {
+      if (!options.landmarks[LandmarkIndex(l)]) continue;
       occl[std::string(LandmarkName(l))] = Intervals(arm_hidden[LandmarkIndex(l)]);
       hid[std::string(LandmarkName(l))] = Intervals(hidden[LandmarkIndex(l)]);
     }
@@ -440,6 +448,9 @@ SynthSummary SynthesizeDataset(const SynthOptions& options, const fs::path& out_
     const SceneOptions so = SynthScene::MakeSceneOptions(options, cam);
     const FramingOptions& framing = options.framing;
     const cv::Vec3d c = cam.CentreLab();
+    nlohmann::json landmark_list = nlohmann::json::array();
+    for (const auto l : kAllLandmarks)
+      if (options.landmarks[LandmarkIndex(l)]) landmark_list.push_back(std::string(LandmarkName(l)));
     nlohmann::json j;
     j["generator"] = Cat("sagitta synth ", SAGITTA_VERSION);
     j["options"] = {{"width", options.width}, {"height", options.height}, {"fps", options.fps},
@@ -449,7 +460,14 @@ SynthSummary SynthesizeDataset(const SynthOptions& options, const fs::path& out_
                     {"noise", options.noise}, {"occlusion", options.occlusion}, {"seed", options.seed},
                     {"exposure_s", options.exposure_s}, {"marker_blur_px", options.marker_blur_px},
                     {"crf", options.crf}, {"calibration_images", options.calibration_images},
-                    {"skin_artefact", options.skin_artefact}, {"pan_px_per_s", options.pan_px_per_s}};
+                    {"skin_artefact", options.skin_artefact}, {"pan_px_per_s", options.pan_px_per_s},
+                    {"landmarks", landmark_list}, {"extra_markers", options.extra_markers}};
+    if (options.extra_markers) {
+      j["extra_markers"] = {{"markers", {"pelvis_asis", "thigh_cluster", "shank_cluster"}},
+                            {"placement", "ASIS: trochanter + (0.09 m anterior, 0.07 m up) x height / 1.56 m; thigh: "
+                                          "midway trochanter-condyle; shank: midway condyle-malleolus (skin markers)"},
+                            {"truth", "none (not landmarks: a tracker must leave them unlabelled)"}};
+    }
     j["seed"] = options.seed;
     j["walking_direction"] = options.right_to_left() ? "right_to_left" : "left_to_right";
     j["frames"] = n;
@@ -562,6 +580,7 @@ SynthSummary SynthesizeDataset(const SynthOptions& options, const fs::path& out_
       for (int f = 0; f < n; ++f) {
         bool all = true;
         for (int i = 0; i < kNumLandmarks; ++i) {
+          if (!options.landmarks[i]) continue;
           if (truth[f].visible[i]) {
             max_streak = std::max(max_streak, truth[f].streak_px[i]);
             max_streak_l[i] = std::max(max_streak_l[i], truth[f].streak_px[i]);
@@ -571,7 +590,8 @@ SynthSummary SynthesizeDataset(const SynthOptions& options, const fs::path& out_
         if (all && first_all < 0) first_all = f;
       }
       nlohmann::json streaks = nlohmann::json::object();
-      for (const auto l : kAllLandmarks) streaks[std::string(LandmarkName(l))] = max_streak_l[LandmarkIndex(l)];
+      for (const auto l : kAllLandmarks)
+        if (options.landmarks[LandmarkIndex(l)]) streaks[std::string(LandmarkName(l))] = max_streak_l[LandmarkIndex(l)];
       sc["derived"] = {{"marker_diameter_px", so.marker_diameter_m * ppm_here},
                        {"px_per_m_walking_plane", ppm_here},
                        {"subject_height_px", options.subject_height_m * ppm_here},

@@ -40,6 +40,13 @@ struct SynthOptions {
   // Soft-tissue artefact of the skin markers (docs/synth.md): "small" (a few mm, the default),
   // "realistic" (7-20 mm peak-to-peak as on people, varied by the seed) or "none".
   std::string skin_artefact = "small";
+  // The landmarks carrying a marker (`--landmarks`, a lab's marker subset; at least one): only
+  // these are drawn, and truth_px.csv has only their columns (truth_m, truth_angles and the
+  // bone truth keep all six: the body's motion).
+  std::array<bool, kNumLandmarks> landmarks = {true, true, true, true, true, true};
+  // Extra markers on the body (`--extra-markers`): pelvis ASIS, mid-thigh, mid-shank
+  // (scene.h ExtraMarkerPositions), the landmarks' look; in no truth file.
+  bool extra_markers = false;
 
   // --- scene variety (set by RandomSceneOptions, synth/random_scene.h; the defaults are the
   // classic scene above) ---

@@ -5,6 +5,7 @@
 #include <numeric>
 
 #include "core/error.h"
+#include "tracker/leg_tracker.h"
 
 namespace sagitta {
 namespace {
@@ -43,28 +44,44 @@ bool IsStatic(const cv::Point2d& p, const std::vector<cv::Point2d>& statics, dou
   return false;
 }
 
-std::optional<std::array<int, kNumLandmarks>> LabelSix(const std::vector<Blob>& b,
-                                                       bool right_to_left,
+std::optional<std::array<int, kNumLandmarks>> LabelSet(const std::vector<Blob>& b,
+                                                       const LandmarkSet& set, bool right_to_left,
                                                        const AcquisitionThresholds& th) {
-  if (b.size() != kNumLandmarks) return std::nullopt;
-  std::array<int, kNumLandmarks> idx;
+  const int n = LandmarkCount(set);
+  if (static_cast<int>(b.size()) != n || n == 0) return std::nullopt;
+  // The landmarks present: the upper chain (of shoulder, trochanter, condyle, malleolus) top to
+  // bottom, then the foot markers (a labellable set has at least two of the upper chain, and
+  // foot markers only with the condyle and malleolus: LandmarkSetProblem).
+  std::vector<int> upper, foot;
+  for (int l = 0; l < kNumLandmarks; ++l)
+    if (set[l]) (l <= kM ? upper : foot).push_back(l);
+  if (upper.size() < 2) return std::nullopt;
+  std::vector<int> idx(b.size());
   std::iota(idx.begin(), idx.end(), 0);
   std::sort(idx.begin(), idx.end(), [&](int i, int j) { return b[i].center.y < b[j].center.y; });
-  auto P = [&](int k) { return b[idx[k]].center; };
-  const double span = P(3).y - P(0).y;
+  std::array<int, kNumLandmarks> out;
+  out.fill(-1);
+  for (size_t k = 0; k < upper.size(); ++k) out[upper[k]] = idx[k];
+  auto P = [&](int l) { return b[out[l]].center; };
+  const int nu = static_cast<int>(upper.size());
+  const double span = b[idx[nu - 1]].center.y - b[idx[0]].center.y;
   if (span <= 0) return std::nullopt;
-  // Clear vertical order of the four upper markers.
-  for (int k = 0; k < 3; ++k)
-    if (P(k + 1).y - P(k).y < th.min_step_fraction * span) return std::nullopt;
-  // The malleolus above both foot markers.
-  if (P(4).y - P(3).y < 1.0) return std::nullopt;
-  const double thigh = Dist(P(1), P(2)), leg = Dist(P(2), P(3));
-  if (thigh < th.min_thigh_to_leg * leg || thigh > th.max_thigh_to_leg * leg) return std::nullopt;
-  const double hat = Dist(P(0), P(1));
-  if (hat < th.min_trunk_to_thigh * thigh || hat > th.max_trunk_to_thigh * thigh) return std::nullopt;
-  for (int k = 4; k < 6; ++k)
-    if (Dist(P(k), P(3)) > th.foot_reach * leg) return std::nullopt;
-  if (std::abs(P(4).x - P(5).x) < th.min_foot_dx * (thigh + leg)) return std::nullopt;
+  // Clear vertical order of the upper markers.
+  for (int k = 0; k + 1 < nu; ++k)
+    if (b[idx[k + 1]].center.y - b[idx[k]].center.y < th.min_step_fraction * span) return std::nullopt;
+  // The lowest upper marker (the malleolus when there are foot markers) above both foot markers.
+  if (!foot.empty() && b[idx[nu]].center.y - b[idx[nu - 1]].center.y < 1.0) return std::nullopt;
+  const double thigh = set[kT] && set[kC] ? Dist(P(kT), P(kC)) : 0.0;
+  const double leg = set[kC] && set[kM] ? Dist(P(kC), P(kM)) : 0.0;
+  if (set[kT] && set[kC] && set[kM] &&
+      (thigh < th.min_thigh_to_leg * leg || thigh > th.max_thigh_to_leg * leg))
+    return std::nullopt;
+  if (set[kS] && set[kT] && set[kC]) {
+    const double hat = Dist(P(kS), P(kT));
+    if (hat < th.min_trunk_to_thigh * thigh || hat > th.max_trunk_to_thigh * thigh) return std::nullopt;
+  }
+  for (size_t k = 0; k < foot.size(); ++k)
+    if (!set[kM] || leg <= 0 || Dist(b[idx[nu + k]].center, P(kM)) > th.foot_reach * leg) return std::nullopt;
   // Six markers of one kind: the discs (not streaks) within max_area_spread of their median area.
   std::vector<double> areas;
   for (const Blob& x : b)
@@ -76,57 +93,102 @@ std::optional<std::array<int, kNumLandmarks>> LabelSix(const std::vector<Blob>& 
       if (!x.streak && (x.area_px > th.max_area_spread * med || x.area_px < med / th.max_area_spread))
         return std::nullopt;
   }
-  std::array<int, kNumLandmarks> out;
-  for (int k = 0; k < 4; ++k) out[k] = idx[k];
-  const bool first_is_posterior = right_to_left ? P(4).x > P(5).x : P(4).x < P(5).x;
-  out[kH] = first_is_posterior ? idx[4] : idx[5];
-  out[kMT] = first_is_posterior ? idx[5] : idx[4];
+  if (foot.size() == 2) {
+    const cv::Point2d f0 = b[idx[nu]].center, f1 = b[idx[nu + 1]].center;
+    if (std::abs(f0.x - f1.x) < th.min_foot_dx * (thigh + leg)) return std::nullopt;
+    // Of the two foot markers the posterior one (against the walking direction) is the heel.
+    const bool first_is_posterior = right_to_left ? f0.x > f1.x : f0.x < f1.x;
+    out[kH] = first_is_posterior ? idx[nu] : idx[nu + 1];
+    out[kMT] = first_is_posterior ? idx[nu + 1] : idx[nu];
+  } else if (foot.size() == 1) {
+    out[foot[0]] = idx[nu];
+  }
   return out;
 }
 
 std::optional<std::array<int, kNumLandmarks>> LabelBody(const std::vector<Blob>& b,
-                                                        bool right_to_left,
+                                                        const LandmarkSet& set, bool right_to_left,
                                                         const AcquisitionThresholds& th) {
-  if (b.size() < kNumLandmarks) return std::nullopt;
-  if (b.size() == kNumLandmarks) return LabelSix(b, right_to_left, th);
+  const auto c = LabelCandidates(b, set, right_to_left, th);
+  if (c.empty()) return std::nullopt;
+  return c.front();
+}
+
+std::vector<std::array<int, kNumLandmarks>> LabelCandidates(const std::vector<Blob>& b,
+                                                            const LandmarkSet& set, bool right_to_left,
+                                                            const AcquisitionThresholds& th) {
+  const int need = LandmarkCount(set);
+  if (need == 0 || static_cast<int>(b.size()) < need) return {};
+  if (static_cast<int>(b.size()) == need) {
+    if (const auto l = LabelSet(b, set, right_to_left, th)) return {*l};
+    return {};
+  }
   std::vector<int> order(b.size());
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(),
                    [&](int i, int j) { return b[i].contrast > b[j].contrast; });
   order.resize(std::min<size_t>(order.size(), static_cast<size_t>(th.max_label_candidates)));
   const int n = static_cast<int>(order.size());
-  // Every subset of six (at most C(10, 6) = 210), the one of highest total contrast that fits.
-  std::optional<std::array<int, kNumLandmarks>> best;
-  double best_score = -1;
-  std::vector<int> pick(kNumLandmarks);
+  if (n < need) return {};
+  // Every subset of `need` (at most C(10, 5) = 252) that fits, with its total contrast and the
+  // total length of its body-model segments.
+  struct Fit {
+    std::array<int, kNumLandmarks> label;
+    double contrast, span, length;
+  };
+  std::vector<Fit> fits;
+  std::vector<int> pick(need);
   std::iota(pick.begin(), pick.end(), 0);
-  std::vector<Blob> sub(kNumLandmarks);
+  std::vector<Blob> sub(need);
   while (true) {
     double score = 0;
-    for (int k = 0; k < kNumLandmarks; ++k) {
+    for (int k = 0; k < need; ++k) {
       sub[k] = b[order[pick[k]]];
       score += sub[k].contrast;
     }
-    if (score > best_score) {
-      if (const auto l = LabelSix(sub, right_to_left, th)) {
-        std::array<int, kNumLandmarks> out;
-        for (int k = 0; k < kNumLandmarks; ++k) out[k] = order[pick[(*l)[k]]];
-        best = out;
-        best_score = score;
-      }
+    if (const auto l = LabelSet(sub, set, right_to_left, th)) {
+      Fit f{};
+      f.label.fill(-1);
+      for (int k = 0; k < kNumLandmarks; ++k)
+        if ((*l)[k] >= 0) f.label[k] = order[pick[(*l)[k]]];
+      f.contrast = score;
+      double top = 1e300, bottom = -1e300;
+      for (int k = 0; k < kNumLandmarks; ++k)
+        if (f.label[k] >= 0) {
+          top = std::min(top, b[f.label[k]].center.y);
+          bottom = std::max(bottom, b[f.label[k]].center.y);
+        }
+      f.span = bottom - top;
+      for (const auto& s : kSegments)
+        if (set[s[0]] && set[s[1]]) f.length += Dist(b[f.label[s[0]]].center, b[f.label[s[1]]].center);
+      fits.push_back(f);
     }
-    int k = kNumLandmarks - 1;
-    while (k >= 0 && pick[k] == n - kNumLandmarks + k) --k;
+    int k = need - 1;
+    while (k >= 0 && pick[k] == n - need + k) --k;
     if (k < 0) break;
     ++pick[k];
-    for (int j = k + 1; j < kNumLandmarks; ++j) pick[j] = pick[j - 1] + 1;
+    for (int j = k + 1; j < need; ++j) pick[j] = pick[j - 1] + 1;
   }
-  return best;
+  // The strongest subsets (within contrast_tie_fraction of the best total contrast), of them the
+  // tallest (within span_tie_fraction), shortest segments first (the first found of equal ones).
+  if (fits.empty()) return {};
+  double best_contrast = 0, best_span = 0;
+  for (const Fit& f : fits) best_contrast = std::max(best_contrast, f.contrast);
+  auto strong = [&](const Fit& f) { return f.contrast >= (1 - th.contrast_tie_fraction) * best_contrast; };
+  for (const Fit& f : fits)
+    if (strong(f)) best_span = std::max(best_span, f.span);
+  std::vector<const Fit*> kept;
+  for (const Fit& f : fits)
+    if (strong(f) && f.span >= (1 - th.span_tie_fraction) * best_span) kept.push_back(&f);
+  std::stable_sort(kept.begin(), kept.end(), [](const Fit* x, const Fit* y) { return x->length < y->length; });
+  std::vector<std::array<int, kNumLandmarks>> out;
+  for (const Fit* f : kept) out.push_back(f->label);
+  return out;
 }
 
 Acquisition::Acquisition(const AcquisitionThresholds& th, cv::Size image,
-                         std::vector<cv::Point2d> known_statics)
-    : th_(th), image_(image), statics_(std::move(known_statics)) {}
+                         std::vector<cv::Point2d> known_statics, const LandmarkSet& landmarks)
+    : th_(th), image_(image), set_(landmarks), statics_(std::move(known_statics)) {}
 
 std::vector<Blob> Acquisition::Moving(const std::vector<Blob>& blobs) const {
   // Not static, and standing out among the frame's moving blobs: at least min_relative_contrast
@@ -214,17 +276,76 @@ bool Acquisition::DecideDirection() {
   return true;
 }
 
+double Acquisition::NonRigidity(size_t k, const std::vector<Blob>& mk,
+                                const std::array<int, kNumLandmarks>& label) const {
+  const double reach = std::max(th_.min_match_reach_px, th_.match_reach_fraction * image_.width);
+  std::array<std::vector<double>, kSegments.size()> len;
+  auto record = [&](const std::array<cv::Point2d, kNumLandmarks>& p, const std::array<bool, kNumLandmarks>& alive) {
+    for (size_t s = 0; s < kSegments.size(); ++s)
+      if (alive[kSegments[s][0]] && alive[kSegments[s][1]]) len[s].push_back(Dist(p[kSegments[s][0]], p[kSegments[s][1]]));
+  };
+  std::array<cv::Point2d, kNumLandmarks> p0{};
+  std::array<bool, kNumLandmarks> alive0{};
+  for (int i = 0; i < kNumLandmarks; ++i)
+    if (set_[i]) { p0[i] = mk[label[i]].center; alive0[i] = true; }
+  record(p0, alive0);
+  for (int dir : {-1, 1}) {
+    std::array<cv::Point2d, kNumLandmarks> p = p0, v{};
+    std::array<bool, kNumLandmarks> alive = alive0;
+    for (long long kk = static_cast<long long>(k) + dir;
+         kk >= 0 && kk < static_cast<long long>(buf_.size()) &&
+         std::abs(buf_[kk].time_s - buf_[k].time_s) <= th_.rigidity_window_s;
+         kk += dir) {
+      const std::vector<Blob> m = Moving(buf_[kk].blobs);
+      for (int i = 0; i < kNumLandmarks; ++i) {
+        if (!alive[i]) continue;
+        const cv::Point2d pred = p[i] + v[i];
+        double bd = reach;
+        int best = -1;
+        for (int j = 0; j < static_cast<int>(m.size()); ++j)
+          if (const double d = Dist(m[j].center, pred); d < bd) { bd = d; best = j; }
+        if (best < 0) { alive[i] = false; continue; }
+        v[i] = m[best].center - p[i];
+        p[i] = m[best].center;
+      }
+      record(p, alive);
+    }
+  }
+  double sum = 0;
+  for (std::vector<double>& l : len) {
+    if (l.size() < 3) continue;
+    const auto [lo, hi] = std::minmax_element(l.begin(), l.end());
+    const double range = *hi - *lo;
+    std::nth_element(l.begin(), l.begin() + l.size() / 2, l.end());
+    sum += range / std::max(l[l.size() / 2], 1e-9);
+  }
+  return sum;
+}
+
+std::optional<std::array<int, kNumLandmarks>> Acquisition::ChooseLabels(size_t k, const std::vector<Blob>& mk) const {
+  const auto c = LabelCandidates(mk, set_, rtl_, th_);
+  if (c.empty()) return std::nullopt;
+  if (c.size() == 1) return c.front();
+  size_t best = 0;
+  double best_v = 1e300;
+  for (size_t i = 0; i < c.size(); ++i)
+    if (const double v = NonRigidity(k, mk, c[i]); v < best_v) { best_v = v; best = i; }
+  return c[best];
+}
+
 void Acquisition::FindLabelFrame() {
   for (size_t k = label_checked_; k + 1 < buf_.size() && label_k_ < 0; ++k, label_checked_ = k) {
     const std::vector<Blob> mk = Moving(buf_[k].blobs), mn = Moving(buf_[k + 1].blobs);
-    const auto a = LabelBody(mk, rtl_, th_), b = LabelBody(mn, rtl_, th_);
+    const auto a = ChooseLabels(k, mk), b = ChooseLabels(k + 1, mn);
     if (!a || !b) continue;
     bool consistent = true;
     for (int i = 0; i < kNumLandmarks; ++i) {
+      if (!set_[i]) continue;
       // Each marker's nearest labelled blob in the next frame carries the same label.
       int best = -1;
       double bd = 1e30;
       for (int j = 0; j < kNumLandmarks; ++j) {
+        if (!set_[j]) continue;
         const double d = Dist(mk[(*a)[i]].center, mn[(*b)[j]].center);
         if (d < bd) { bd = d; best = j; }
       }
@@ -253,7 +374,8 @@ std::array<Blob, kNumLandmarks> Acquisition::LabelledBlobs() const {
   SAGITTA_CHECK(label_k_ >= 0, "not labelled");
   const std::vector<Blob> mk = Moving(buf_[label_k_].blobs);
   std::array<Blob, kNumLandmarks> out;
-  for (int i = 0; i < kNumLandmarks; ++i) out[i] = mk[label_idx_[i]];
+  for (int i = 0; i < kNumLandmarks; ++i)
+    if (set_[i]) out[i] = mk[label_idx_[i]];
   return out;
 }
 

@@ -7,8 +7,9 @@
 //   2. UpdateStatics  - blobs at the same place in (nearly) every frame of a static window are
 //                       background (lamps, stickers, a reflective strip) and ignored;
 //   3. DecideDirection- the walking direction from frame-to-frame displacements of moving blobs;
-//   4. FindLabelFrame - the first frame (and its successor, consistently) where six of the
-//                       moving blobs, the highest-contrast subset that fits, are in body order.
+//   4. FindLabelFrame - the first frame (and its successor, consistently) where as many of the
+//                       moving blobs as landmarks on the body (six, or a --landmarks subset),
+//                       the highest-contrast subset that fits, are in body order.
 // Pixel coordinates are in the distorted image (docs/conventions.md).
 #pragma once
 
@@ -22,6 +23,7 @@
 
 #include "core/landmarks.h"
 #include "tracker/blob_detector.h"
+#include "tracker/tracker.h"
 
 namespace sagitta {
 
@@ -51,11 +53,12 @@ struct AcquisitionThresholds {
   double min_match_reach_px = 20.0;
   double match_reach_fraction = 0.06;
   // Labelling: the max_label_candidates highest-contrast moving blobs are tried, every subset of
-  // six. Body order (image y down): each of shoulder, trochanter, condyle, malleolus at least
+  // as many as landmarks on the body (six by default). Body order (image y down): each of shoulder, trochanter, condyle, malleolus at least
   // min_step_fraction of their vertical span below the previous one; both foot markers >= 1 px
   // below the malleolus and within foot_reach (x leg length) of it; thigh / leg and
   // trunk (shoulder-trochanter) / thigh within the ratio ranges; heel and toe at least
-  // min_foot_dx (x thigh + leg) apart in x.
+  // min_foot_dx (x thigh + leg) apart in x. With a marker subset each rule applies when its
+  // landmarks are present (the vertical order to those of shoulder..malleolus present).
   int max_label_candidates = 10;
   double min_step_fraction = 0.08;
   double foot_reach = 0.6;
@@ -64,18 +67,39 @@ struct AcquisitionThresholds {
   double min_foot_dx = 0.02;
   // The six discs' areas within this factor of their median (one marker size; streaks apart).
   double max_area_spread = 4.0;
+  // Extra markers on the body (pelvis, thigh and shank clusters) are as bright as the landmarks'
+  // and can fit the body order in their place. Of the subsets that fit, those with a total
+  // contrast within contrast_tie_fraction of the strongest are equally strong (markers differ by
+  // noise, shade and blur); of them those whose vertical extent is within span_tie_fraction of
+  // the tallest (mid-thigh and mid-shank markers fit as a half-size body: ~25 % shorter); of
+  // them, when more than one is left (an ASIS marker fits in the trochanter's place, ~7 %
+  // taller), the most rigid over the frames within rigidity_window_s either side: each labelled
+  // blob followed frame to frame (nearest moving blob to its constant-velocity prediction), the
+  // relative range (max - min) / median of each body-model segment's length summed (the thigh
+  // trochanter-condyle is rigid, ASIS-condyle changes with hip flexion); then the shortest
+  // body-model segments.
+  double contrast_tie_fraction = 0.15;
+  double span_tie_fraction = 0.15;
+  double rigidity_window_s = 0.3;
 };
 
-// Six blobs (indices into `b`) in body order (shoulder, trochanter, condyle, malleolus, heel,
-// metatarsal), or nothing when `b` (exactly six) does not fit the body model.
-std::optional<std::array<int, kNumLandmarks>> LabelSix(const std::vector<Blob>& b,
-                                                       bool right_to_left,
+// The blobs of `b` (exactly LandmarkCount(set) of them) in body order: entry i the index into
+// `b` of landmark i (shoulder, trochanter, condyle, malleolus, heel, metatarsal), -1 for a
+// landmark not in `set`; nothing when `b` does not fit the body model.
+std::optional<std::array<int, kNumLandmarks>> LabelSet(const std::vector<Blob>& b,
+                                                       const LandmarkSet& set, bool right_to_left,
                                                        const AcquisitionThresholds& th);
 
-// The best-fitting six of the highest-contrast candidates (extra blobs on the body, glints and
-// a second person's markers are left out), or nothing.
+// The subsets of the highest-contrast candidates that fit, equally strong and tall (see
+// AcquisitionThresholds::contrast_tie_fraction), shortest body-model segments first.
+std::vector<std::array<int, kNumLandmarks>> LabelCandidates(const std::vector<Blob>& b,
+                                                            const LandmarkSet& set, bool right_to_left,
+                                                            const AcquisitionThresholds& th);
+
+// The best-fitting subset of the highest-contrast candidates (extra blobs on the body, glints
+// and a second person's markers are left out; the first of LabelCandidates), or nothing.
 std::optional<std::array<int, kNumLandmarks>> LabelBody(const std::vector<Blob>& b,
-                                                        bool right_to_left,
+                                                        const LandmarkSet& set, bool right_to_left,
                                                         const AcquisitionThresholds& th);
 
 std::vector<cv::Point2d> FindStaticBlobs(const std::deque<FrameDetections>& frames, size_t first,
@@ -85,7 +109,8 @@ bool IsStatic(const cv::Point2d& p, const std::vector<cv::Point2d>& statics, dou
 class Acquisition {
  public:
   Acquisition(const AcquisitionThresholds& th, cv::Size image,
-              std::vector<cv::Point2d> known_statics = {});
+              std::vector<cv::Point2d> known_statics = {},
+              const LandmarkSet& landmarks = kAllLandmarkSet);
 
   // Step 1. Frames that leave the window (older than window_s, never labelled) go to `evicted`.
   void Add(FrameDetections f, std::vector<FrameDetections>* evicted);
@@ -97,7 +122,8 @@ class Acquisition {
 
   bool labelled() const { return label_k_ >= 0; }
   int label_index() const { return label_k_; }
-  // The labelled blobs in landmark order (valid once labelled()).
+  // The labelled blobs in landmark order (valid once labelled(); default blobs for landmarks
+  // not on the body).
   std::array<Blob, kNumLandmarks> LabelledBlobs() const;
   std::deque<FrameDetections>& frames() { return buf_; }
   const std::vector<cv::Point2d>& statics() const { return statics_; }
@@ -110,10 +136,16 @@ class Acquisition {
 
  private:
   std::vector<Blob> Moving(const std::vector<Blob>& blobs) const;
+  // The labelling of frame k's moving blobs `mk` (LabelCandidates; the most rigid of several).
+  std::optional<std::array<int, kNumLandmarks>> ChooseLabels(size_t k, const std::vector<Blob>& mk) const;
+  // Summed relative range of the body-model segment lengths, the labelled blobs followed over
+  // the frames within rigidity_window_s of frame k.
+  double NonRigidity(size_t k, const std::vector<Blob>& mk, const std::array<int, kNumLandmarks>& label) const;
   void FindLabelFrame();
 
   AcquisitionThresholds th_;
   cv::Size image_;
+  LandmarkSet set_;
   std::deque<FrameDetections> buf_;
   std::vector<cv::Point2d> statics_;
   size_t static_from_ = 0;  // first frame of the next static window (index into buf_)

@@ -58,6 +58,8 @@ constexpr double kMinContrastRatio = 0.5;
 constexpr double kLostContrastRatio = 0.25;
 // Exchanging two markers' blobs costing less than this more (Mahalanobis^2) is a near swap.
 constexpr double kNearSwapMargin = 4.0;
+// Extra markers (decoys) on the thigh, shank and pelvis: the condyle's process noise.
+constexpr double kDecoyAccelScale = 0.6;
 
 double Dist(const cv::Point2d& a, const cv::Point2d& b) { return std::hypot(a.x - b.x, a.y - b.y); }
 
@@ -65,13 +67,18 @@ double Dist(const cv::Point2d& a, const cv::Point2d& b) { return std::hypot(a.x 
 
 LegTracker::LegTracker(const TrackOptions& opt, const std::array<Blob, kNumLandmarks>& start,
                        double t, const std::array<cv::Point2d, kNumLandmarks>& velocity,
-                       const std::vector<cv::Point2d>& statics, double min_level)
-    : opt_(opt), statics_(statics), min_level_(min_level), t_(t) {
+                       const std::vector<cv::Point2d>& statics, double min_level,
+                       const std::vector<Blob>& extras, const std::vector<cv::Point2d>& extra_velocity)
+    : opt_(opt), set_(opt.landmarks), statics_(statics), min_level_(min_level), t_(t) {
   for (size_t s = 0; s < kSegments.size(); ++s)
-    ref_len_[s] = Dist(start[kSegments[s][0]].center, start[kSegments[s][1]].center);
-  const double leg_px = ref_len_[1] + ref_len_[2];
+    ref_len_[s] = SegmentPresent(s) ? Dist(start[kSegments[s][0]].center, start[kSegments[s][1]].center) : 0.0;
+  // Thigh + leg; one of them twice when the other is not on the body (a labellable subset has
+  // at least one: LandmarkSetProblem).
+  const double leg_px = SegmentPresent(1) && SegmentPresent(2) ? ref_len_[1] + ref_len_[2]
+                                                               : 2 * std::max(ref_len_[1], ref_len_[2]);
   px_per_m_ = leg_px / kLegLengthM;
   for (int i = 0; i < kNumLandmarks; ++i) {
+    if (!set_[i]) continue;
     const double a = opt.accel_mps2 * kAccelScale[i] * px_per_m_;
     // White-acceleration density so that one 25 Hz step adds a position spread of ~a dt^2.
     const double q = a * a * 0.04;
@@ -84,13 +91,26 @@ LegTracker::LegTracker(const TrackOptions& opt, const std::array<Blob, kNumLandm
     lost_run_[i] = 0;
     last_seen_t_[i] = t;
   }
+  for (size_t e = 0; e < extras.size(); ++e) {
+    const double a = opt.accel_mps2 * kDecoyAccelScale * px_per_m_;
+    Decoy d;
+    d.filter.Init(extras[e].center, t, a * a * 0.04, kMeasurementSigmaPx, 0.5 * px_per_m_);
+    if (e < extra_velocity.size()) d.filter.SetVelocity(extra_velocity[e]);
+    d.last_seen_t = t;
+    decoys_.push_back(d);
+  }
 }
 
 std::vector<SearchWindow> LegTracker::Predict(double t, cv::Size image) {
   image_ = image;
   t_ = t;
   std::vector<SearchWindow> wins;
+  // Decoys are predicted (no window of their own: their blobs matter inside the landmarks'
+  // windows); one unseen for pass_end_s is dropped.
+  std::erase_if(decoys_, [&](const Decoy& d) { return std::abs(t - d.last_seen_t) > opt_.pass_end_s; });
+  for (Decoy& d : decoys_) d.filter.Predict(t);
   for (int i = 0; i < kNumLandmarks; ++i) {
+    if (!set_[i]) continue;
     pred_[i] = filter_[i].Predict(t);
     const cv::Matx22d S = filter_[i].InnovationCovariance();
     const double tr = S(0, 0) + S(1, 1), det = S(0, 0) * S(1, 1) - S(0, 1) * S(1, 0);
@@ -125,20 +145,20 @@ std::vector<SearchWindow> LegTracker::Predict(double t, cv::Size image) {
 
 bool LegTracker::NeedsFullFrame() const {
   for (int i = 0; i < kNumLandmarks; ++i)
-    if (lost_run_[i] >= kLostFramesForFullSearch) return true;
+    if (set_[i] && lost_run_[i] >= kLostFramesForFullSearch) return true;
   return false;
 }
 
 double LegTracker::FullFrameLevel() const {
   double level = 1e9;
   for (int i = 0; i < kNumLandmarks; ++i)
-    level = std::min(level, std::max(min_level_, opt_.marker_level_fraction * ref_contrast_[i]));
+    if (set_[i]) level = std::min(level, std::max(min_level_, opt_.marker_level_fraction * ref_contrast_[i]));
   return level;
 }
 
 bool LegTracker::AllLostFor(double seconds) const {
   for (int i = 0; i < kNumLandmarks; ++i)
-    if (lost_run_[i] == 0 || t_ - last_seen_t_[i] < seconds) return false;
+    if (set_[i] && (lost_run_[i] == 0 || t_ - last_seen_t_[i] < seconds)) return false;
   return true;
 }
 
@@ -175,7 +195,7 @@ int LegTracker::WorstBodyModelViolation(const std::vector<const Blob*>& cand,
   double worst = 1.0;
   for (size_t s = 0; s < kSegments.size(); ++s) {
     const int a0 = kSegments[s][0], a1 = kSegments[s][1];
-    if (assign[a0] < 0 || assign[a1] < 0) continue;
+    if (!SegmentPresent(s) || assign[a0] < 0 || assign[a1] < 0) continue;
     const double len = Dist(cand[assign[a0]]->center, cand[assign[a1]]->center);
     const double dev =
         std::abs(len - ref_len_[s]) / (opt_.length_tolerance * ref_len_[s] + kLengthSlackPx);
@@ -184,7 +204,8 @@ int LegTracker::WorstBodyModelViolation(const std::vector<const Blob*>& cand,
       worst_i = d2[a0 * m + assign[a0]] > d2[a1 * m + assign[a1]] ? a0 : a1;
     }
   }
-  // Joint order down the leg (image y grows downwards).
+  // Joint order down the leg (image y grows downwards), between consecutive markers of the
+  // shoulder..malleolus chain on the body (a labellable subset's chain has no hole).
   for (int i = kS; i < kM; ++i) {
     if (assign[i] < 0 || assign[i + 1] < 0) continue;
     if (cand[assign[i]]->center.y >= cand[assign[i + 1]]->center.y) {
@@ -197,12 +218,13 @@ int LegTracker::WorstBodyModelViolation(const std::vector<const Blob*>& cand,
 
 LegTracker::Assignment LegTracker::Assign(const std::vector<const Blob*>& cand,
                                           const std::vector<double>& d2) const {
-  const int n = kNumLandmarks, m = static_cast<int>(cand.size());
+  const int n = kNumLandmarks + static_cast<int>(decoys_.size()), m = static_cast<int>(cand.size());
   std::vector<char> forbidden(d2.size(), 0);
   Assignment out;
+  out.decoy_blob.assign(decoys_.size(), -1);
   for (int round = 0; round < kMaxAssignRounds; ++round) {
-    // Costs: squared Mahalanobis distance inside the gate; each marker has a dummy column
-    // ("not seen") at the gate value.
+    // Costs: squared Mahalanobis distance inside the gate; each marker (and decoy) has a dummy
+    // column ("not seen") at the gate value.
     const int cols = m + n;
     std::vector<double> cost(static_cast<size_t>(n) * cols, kUnassignedCost);
     for (int i = 0; i < n; ++i) {
@@ -213,7 +235,9 @@ LegTracker::Assignment LegTracker::Assign(const std::vector<const Blob*>& cand,
     const std::vector<int> a = SolveAssignment(cost, n, cols);
     for (int i = 0; i < n; ++i) {
       const int j = a[i];
-      out.blob[i] = (j >= 0 && j < m && cost[i * cols + j] <= opt_.gate_chi2) ? j : -1;
+      const int blob = (j >= 0 && j < m && cost[i * cols + j] <= opt_.gate_chi2) ? j : -1;
+      if (i < kNumLandmarks) out.blob[i] = blob;
+      else out.decoy_blob[i - kNumLandmarks] = blob;
     }
     // Body model: forbid the worse-fitting end of the most violated segment, assign again.
     const int worst_i = WorstBodyModelViolation(cand, d2, out.blob);
@@ -342,6 +366,7 @@ void LegTracker::FlagNearSwaps(const std::array<int, kNumLandmarks>& assign,
 void LegTracker::FollowLengths(const StepResult& out) {
   // Reference lengths follow the skin-marker variation slowly.
   for (size_t s = 0; s < kSegments.size(); ++s) {
+    if (!SegmentPresent(s)) continue;
     const auto& p0 = out.points[kSegments[s][0]];
     const auto& p1 = out.points[kSegments[s][1]];
     if (p0.status == MarkerStatus::kTracked && p1.status == MarkerStatus::kTracked &&
@@ -353,18 +378,31 @@ void LegTracker::FollowLengths(const StepResult& out) {
 StepResult LegTracker::Update(const std::vector<Blob>& all_candidates) {
   const std::vector<const Blob*> cand = Candidates(all_candidates);
   const int n = kNumLandmarks, m = static_cast<int>(cand.size());
-  std::vector<double> d2(static_cast<size_t>(n) * std::max(m, 1), kUnassignedCost);
+  const int rows = n + static_cast<int>(decoys_.size());
+  std::vector<double> d2(static_cast<size_t>(rows) * std::max(m, 1), kUnassignedCost);
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < m; ++j) {
-      if (!LooksLike(i, *cand[j])) continue;
+      if (!set_[i] || !LooksLike(i, *cand[j])) continue;
       const double v = filter_[i].Mahalanobis2(cand[j]->center);
       if (v <= opt_.gate_chi2) d2[i * m + j] = v;
     }
+  for (int e = 0; e < static_cast<int>(decoys_.size()); ++e)
+    for (int j = 0; j < m; ++j) {
+      const double v = decoys_[e].filter.Mahalanobis2(cand[j]->center);
+      if (v <= opt_.gate_chi2) d2[(n + e) * m + j] = v;
+    }
   Assignment as = Assign(cand, d2);
   RequireAnchors(&as.blob);
+  for (size_t e = 0; e < decoys_.size(); ++e) {
+    const int j = as.decoy_blob[e];
+    if (j < 0) continue;
+    decoys_[e].filter.Correct(cand[j]->center);
+    decoys_[e].last_seen_t = t_;
+  }
 
   StepResult out;
   for (int i = 0; i < n; ++i) {
+    if (!set_[i]) continue;  // not on the body: lost, never counted
     const std::string name(LandmarkName(kAllLandmarks[i]));
     TrackedPoint& tp = out.points[i];
     const int j = as.blob[i];

@@ -34,16 +34,26 @@ struct SearchWindow {
 inline constexpr std::array<std::array<int, 2>, 6> kSegments = {
     {{0, 1}, {1, 2}, {2, 3}, {3, 4}, {3, 5}, {4, 5}}};
 
-// Tracks the six labelled markers through a sequence of candidate sets (time increasing; the
+// Tracks the labelled markers (the six, or the subset in TrackOptions::landmarks: absent
+// landmarks are never searched, assigned or reported, and body-model checks apply to the
+// segments with both ends present) through a sequence of candidate sets (time increasing; the
 // backward pass feeds negated times).
 class LegTracker {
  public:
   // `min_level`: the lowest detection level (grey levels over the local background) a marker's
   // window gets, whatever its contrast (from the clip's noise).
+  // `extras`: moving marker-like blobs on the body at labelling that are not landmarks (pelvis,
+  // thigh or shank cluster markers), with their velocities: each is followed as a decoy, a row
+  // of the assignment without a body model, so a blob that is an extra marker is explained by
+  // it and not taken by a landmark that lost its own (reported as unlabelled, never output).
   LegTracker(const TrackOptions& opt, const std::array<Blob, kNumLandmarks>& start, double t,
              const std::array<cv::Point2d, kNumLandmarks>& velocity,
-             const std::vector<cv::Point2d>& statics, double min_level);
+             const std::vector<cv::Point2d>& statics, double min_level,
+             const std::vector<Blob>& extras = {}, const std::vector<cv::Point2d>& extra_velocity = {});
+  // Extra markers followed now (decoys alive).
+  int unlabelled_followed() const { return static_cast<int>(decoys_.size()); }
 
+  // Of kSegments; 0 for a segment with an end not on the body.
   const std::array<double, 6>& reference_lengths() const { return ref_len_; }
 
   // Predicts all markers to time t; returns the search windows (merged when overlapping).
@@ -61,11 +71,19 @@ class LegTracker {
   struct Assignment {
     std::array<int, kNumLandmarks> blob{};  // index into the candidates, -1 = not seen
     std::array<bool, kNumLandmarks> body_model_rejected{};
+    std::vector<int> decoy_blob;            // per decoy, -1 = not seen
+  };
+  // An extra (unlabelled) marker on the body, followed so that its blob is not mistaken for a
+  // landmark's.
+  struct Decoy {
+    MarkerFilter filter;
+    double last_seen_t = 0.0;
   };
   std::vector<const Blob*> Candidates(const std::vector<Blob>& all) const;
   // Appearance gate: can blob b be marker i (size, streak width)?
   bool LooksLike(int i, const Blob& b) const;
-  // Gated Hungarian assignment, re-solved while the body model rejects a pairing.
+  // Gated Hungarian assignment (rows: the landmarks, then the decoys; `d2` in that order),
+  // re-solved while the body model rejects a pairing.
   Assignment Assign(const std::vector<const Blob*>& cand, const std::vector<double>& d2) const;
   // The worst body-model violation of an assignment: the marker to forbid its blob, or -1.
   int WorstBodyModelViolation(const std::vector<const Blob*>& cand, const std::vector<double>& d2,
@@ -80,10 +98,15 @@ class LegTracker {
                      int m, StepResult* out) const;
   void FollowLengths(const StepResult& out);
 
+  // Segment s of kSegments has both ends on the body.
+  bool SegmentPresent(size_t s) const { return set_[kSegments[s][0]] && set_[kSegments[s][1]]; }
+
   const TrackOptions& opt_;
+  const LandmarkSet set_;
   const std::vector<cv::Point2d>& statics_;
   double min_level_;
   std::array<MarkerFilter, kNumLandmarks> filter_;
+  std::vector<Decoy> decoys_;
   std::array<cv::Point2d, kNumLandmarks> pred_;
   std::array<double, 6> ref_len_{};
   std::array<double, kNumLandmarks> ref_area_{}, ref_contrast_{}, ref_edge_{}, streak_len_{};

@@ -13,6 +13,7 @@
 #include "core/io.h"
 #include "core/landmark_table.h"
 #include "core/video_encoder.h"
+#include "tracker/leg_tracker.h"
 #include "tracker/tracker.h"
 
 namespace sagitta {
@@ -127,8 +128,10 @@ TimeSeries TrackTable(const TrackResult& res) {
     frame.push_back(f.frame);
   }
   TimeSeries ts(time, frame);
+  // Only the landmarks on the body (a --landmarks subset: its columns alone).
   for (Landmark l : kAllLandmarks) {
     const int i = LandmarkIndex(l);
+    if (!res.landmarks[i]) continue;
     std::vector<double> x, y;
     for (const TrackedFrame& f : res.frames) {
       x.push_back(f.points[i].p.x);
@@ -139,6 +142,7 @@ TimeSeries TrackTable(const TrackResult& res) {
   }
   for (Landmark l : kAllLandmarks) {
     const int i = LandmarkIndex(l);
+    if (!res.landmarks[i]) continue;
     std::vector<std::string> st;
     std::vector<double> c;
     for (const TrackedFrame& f : res.frames) {
@@ -190,7 +194,10 @@ void WriteTrackOutputs(const std::filesystem::path& dir, const TrackResult& res,
   static constexpr const char* kSegNames[] = {"shoulder-trochanter", "trochanter-condyle",
                                               "condyle-malleolus",   "malleolus-heel",
                                               "malleolus-metatarsal", "heel-metatarsal"};
-  for (int s = 0; s < 6; ++s) j["segment_length_px_at_labelling"][kSegNames[s]] = res.segment_length_px[s];
+  j["segment_length_px_at_labelling"] = nlohmann::json::object();
+  for (int s = 0; s < 6; ++s)
+    if (res.landmarks[kSegments[s][0]] && res.landmarks[kSegments[s][1]])
+      j["segment_length_px_at_labelling"][kSegNames[s]] = res.segment_length_px[s];
   j["marker_radius_px"] = res.mean_marker_radius_px;
   j["full_frame_detections"] = res.full_frame_detections;
   j["unlabelled_frames_with_six_moving"] = res.unlabelled_frames_with_six_moving;
@@ -201,7 +208,13 @@ void WriteTrackOutputs(const std::filesystem::path& dir, const TrackResult& res,
                  {"first_measured_time_s", res.camera.first_time_s},
                  {"last_measured_time_s", res.camera.last_time_s},
                  {"method", kCameraMotionMethod}};
+  nlohmann::json set = nlohmann::json::array();
+  for (Landmark l : kAllLandmarks)
+    if (res.landmarks[LandmarkIndex(l)]) set.push_back(std::string(LandmarkName(l)));
+  j["landmark_set"] = set;
+  j["landmarks"] = nlohmann::json::object();
   for (Landmark l : kAllLandmarks) {
+    if (!res.landmarks[LandmarkIndex(l)]) continue;
     const LandmarkSummary& s = res.summary[LandmarkIndex(l)];
     j["landmarks"][std::string(LandmarkName(l))] = {
         {"tracked_percent", 100 * s.tracked_fraction},
@@ -234,12 +247,14 @@ void WriteTrackOutputs(const std::filesystem::path& dir, const TrackResult& res,
                       {"label_frame", p.label_frame},
                       {"walking_direction", p.right_to_left ? "right_to_left" : "left_to_right"},
                       {"walking_direction_evidence", p.direction_evidence},
-                      {"labels", p.labels_from_user ? "user" : "automatic"}});
+                      {"labels", p.labels_from_user ? "user" : "automatic"},
+                      {"unlabelled_markers", p.unlabelled_markers}});
   j["passes"] = passes;
   j["options"] = {{"rate", opt.sampling.native ? std::string("native") : Cat(opt.sampling.rate_hz)},
                   {"marker", MarkerKindName(opt.detector.marker)},
                   {"threshold", opt.detector.threshold},
                   {"max_gap_frames", opt.max_gap_frames},
+                  {"landmarks", LandmarkSetText(opt.landmarks)},
                   {"labels_csv", opt.labels_csv.string()}};
   WriteJsonFile(dir / "track.json", j);
 }

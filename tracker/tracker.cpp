@@ -32,12 +32,13 @@ double Dist(const cv::Point2d& a, const cv::Point2d& b) { return std::hypot(a.x 
 constexpr std::array<std::array<int, 3>, kNumLandmarks> kFillReference = {
     {{kT, -1, -1}, {kS, kC, -1}, {kT, kM, -1}, {kH, kMT, kC}, {kM, kMT, -1}, {kM, kH, -1}}};
 
-void FillGaps(std::vector<TrackedFrame>* frames, int max_gap) {
+void FillGaps(std::vector<TrackedFrame>* frames, int max_gap, const LandmarkSet& set) {
   const int n = static_cast<int>(frames->size());
   auto tracked = [&](int k, int l) {
     return k >= 0 && k < n && (*frames)[k].points[l].status == MarkerStatus::kTracked;
   };
   for (int l = 0; l < kNumLandmarks; ++l) {
+    if (!set[l]) continue;  // not on the body: never filled, never flagged
     int k = 0;
     while (k < n) {
       if ((*frames)[k].points[l].status != MarkerStatus::kLost) { ++k; continue; }
@@ -134,7 +135,7 @@ void FillGaps(std::vector<TrackedFrame>* frames, int max_gap) {
                          std::numeric_limits<double>::quiet_NaN()};
         f.points[l].confidence = 0.0;
         // Frames without the subject (before, between and after the passes) are not flagged.
-        if (f.pass >= 0) f.flags.push_back(Cat("lost:", LandmarkName(kAllLandmarks[l])));
+        if (f.pass >= 0 && set[l]) f.flags.push_back(Cat("lost:", LandmarkName(kAllLandmarks[l])));
       }
 }
 
@@ -143,7 +144,7 @@ struct UserLabels {
   std::array<cv::Point2d, kNumLandmarks> p;
 };
 
-UserLabels ReadUserLabels(const std::filesystem::path& path) {
+UserLabels ReadUserLabels(const std::filesystem::path& path, const LandmarkSet& set) {
   const LandmarkTable t = ReadLandmarkCsv(path);
   if (t.unit != "px") throw InputError(Cat(path.string(), ": labels must be in px, not ", t.unit));
   if (t.rows() != 1)
@@ -152,15 +153,77 @@ UserLabels ReadUserLabels(const std::filesystem::path& path) {
   u.frame = t.frame[0];
   for (Landmark l : kAllLandmarks) {
     const int i = LandmarkIndex(l);
+    if (!set[i]) continue;
     if (!t.Present(l) || !std::isfinite(t.x[i][0]) || !std::isfinite(t.y[i][0]))
       throw InputError(Cat(path.string(), ": column '", LandmarkColumnX(l, "px"),
-                           "': every landmark needs a position"));
+                           "': every landmark tracked (", LandmarkSetText(set), ") needs a position"));
     u.p[i] = {t.x[i][0], t.y[i][0]};
   }
   return u;
 }
 
 }  // namespace
+
+int LandmarkCount(const LandmarkSet& set) {
+  return static_cast<int>(std::count(set.begin(), set.end(), true));
+}
+
+std::string LandmarkSetText(const LandmarkSet& set) {
+  std::string out;
+  for (int l = 0; l < kNumLandmarks; ++l)
+    if (set[l]) out += Cat(out.empty() ? "" : ",", LandmarkName(kAllLandmarks[l]));
+  return out;
+}
+
+std::string LandmarkSetProblem(const LandmarkSet& set) {
+  const int n = LandmarkCount(set);
+  if (n < 3) return Cat("at least 3 landmarks are needed to label them in body order, got ", n);
+  if (set[kS] + set[kT] + set[kC] + set[kM] < 2)
+    return "needs at least two of shoulder, trochanter, condyle, malleolus (their vertical order labels the body)";
+  // Connected through body-model segments (from the first present landmark).
+  std::array<bool, kNumLandmarks> reached{};
+  reached[std::find(set.begin(), set.end(), true) - set.begin()] = true;
+  for (bool grew = true; grew;) {
+    grew = false;
+    for (const auto& seg : kSegments)
+      if (set[seg[0]] && set[seg[1]] && reached[seg[0]] != reached[seg[1]]) {
+        reached[seg[0]] = reached[seg[1]] = true;
+        grew = true;
+      }
+  }
+  for (int l = 0; l < kNumLandmarks; ++l)
+    if (set[l] && !reached[l])
+      return Cat(LandmarkName(kAllLandmarks[l]),
+                 " has no body-model neighbour in the set (segments: shoulder-trochanter, "
+                 "trochanter-condyle, condyle-malleolus, malleolus-heel, malleolus-metatarsal, "
+                 "heel-metatarsal)");
+  return "";
+}
+
+LandmarkSet ParseLandmarkSet(const std::string& text, const std::string& option, bool check_labelling) {
+  LandmarkSet set{};
+  size_t from = 0;
+  while (from <= text.size()) {
+    size_t to = text.find(',', from);
+    if (to == std::string::npos) to = text.size();
+    std::string name = text.substr(from, to - from);
+    name.erase(0, name.find_first_not_of(" \t"));
+    name.erase(name.find_last_not_of(" \t") + 1);
+    const std::optional<Landmark> l = ParseLandmark(name);
+    if (!l)
+      throw InputError(Cat("option ", option, " = ", text, ": unknown landmark '", name,
+                           "' (landmarks: shoulder, trochanter, condyle, malleolus, heel, metatarsal)"));
+    if (set[LandmarkIndex(*l)])
+      throw InputError(Cat("option ", option, " = ", text, ": landmark '", name, "' given twice"));
+    set[LandmarkIndex(*l)] = true;
+    from = to + 1;
+  }
+  if (check_labelling) {
+    const std::string why = LandmarkSetProblem(set);
+    if (!why.empty()) throw InputError(Cat("option ", option, " = ", text, ": cannot be labelled: ", why));
+  }
+  return set;
+}
 
 const char* MarkerStatusName(MarkerStatus s) {
   switch (s) {
@@ -174,6 +237,9 @@ const char* MarkerStatusName(MarkerStatus s) {
 void TrackOptions::Check() const {
   sampling.Check();
   detector.Check();
+  const std::string set_problem = LandmarkSetProblem(landmarks);
+  SAGITTA_CHECK_OPTION(set_problem.empty(), "landmarks", LandmarkSetText(landmarks),
+                       Cat("a set the body-order rules can label (", set_problem, ")"));
   SAGITTA_CHECK_OPTION(max_gap_frames >= 0 && max_gap_frames <= 1000, "max_gap", max_gap_frames,
                        "in 0..1000 frames");
   SAGITTA_CHECK_OPTION(label_radius_px > 0, "label_radius_px", label_radius_px, "> 0");
@@ -255,6 +321,10 @@ constexpr double kReviewUnlabelledMovingS = 0.5;
 // Initial velocities: the neighbouring frame's nearest blob within this factor of the marker's
 // area (either way).
 constexpr double kLabelAreaSpread = 3.0;
+// Extra markers: unlabelled moving blobs within the labelled markers' box grown by this
+// fraction of its larger side (a pelvis marker sits above the trochanter, a cluster between
+// joints; not the other person's markers across the view).
+constexpr double kExtraBoxMargin = 0.1;
 // White markers whose peaks reach this are saturated: retro-reflective (or overexposed).
 constexpr double kSaturatedPeak = 250.0;
 
@@ -281,6 +351,7 @@ void Judge(TrackResult* res) {
   // Per landmark: tracked (or filled) over the frames between its first and last tracked frame
   // of each pass (a marker entering the view late or leaving early is not missing).
   for (int l = 0; l < kNumLandmarks; ++l) {
+    if (!res->landmarks[l]) continue;
     const std::string name(LandmarkName(kAllLandmarks[l]));
     long long span = 0, seen = 0;
     double csum = 0;
@@ -317,7 +388,7 @@ void Judge(TrackResult* res) {
       if (f.pass != static_cast<int>(p)) continue;
       int tracked = 0;
       for (const TrackedPoint& q : f.points) tracked += q.status == MarkerStatus::kTracked;
-      if (tracked < kNumLandmarks / 2) continue;
+      if (tracked < LandmarkCount(res->landmarks) / 2) continue;
       first = std::min(first, f.time_s);
       last = std::max(last, f.time_s);
     }
@@ -326,15 +397,15 @@ void Judge(TrackResult* res) {
       worsen(TrackVerdict::kReview, Cat("pass ", p + 1, " has half the markers or more tracked over ",
                                         std::lround(100 * span) / 100.0, " s only (less than a gait cycle)"));
   }
-  // Six or more moving marker-like blobs in frames no pass covers, for longer than the bar: the
+  // As many moving marker-like blobs as landmarks (or more) in frames no pass covers, for longer than the bar: the
   // subject was probably in view but not labelled there (acquisition late or a pass missed).
   if (res->unlabelled_frames_with_six_moving > 0 && res->rate_hz > 0 &&
       res->unlabelled_frames_with_six_moving / res->rate_hz > kReviewUnlabelledMovingS)
     worsen(TrackVerdict::kReview,
            Cat(res->unlabelled_frames_with_six_moving, " frames (",
                std::lround(10 * res->unlabelled_frames_with_six_moving / res->rate_hz) / 10.0,
-               " s) outside every pass show six or more moving marker-like blobs: the subject may "
-               "be in view there, untracked"));
+               " s) outside every pass show ", LandmarkCount(res->landmarks),
+               " or more moving marker-like blobs: the subject may be in view there, untracked"));
   if (rejects > kReviewFlagFraction * in_pass)
     worsen(TrackVerdict::kReview, Cat(rejects, " body-model rejections in ", in_pass, " frames"));
   if (swaps > kReviewFlagFraction * in_pass)
@@ -346,11 +417,14 @@ void Judge(TrackResult* res) {
 TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& opt) {
   opt.Check();
   std::optional<UserLabels> user;
-  if (!opt.labels_csv.empty()) user = ReadUserLabels(opt.labels_csv);
+  const LandmarkSet& set = opt.landmarks;
+  const int n_set = LandmarkCount(set);
+  if (!opt.labels_csv.empty()) user = ReadUserLabels(opt.labels_csv, set);
 
   FrameSampler sampler(video, opt.sampling);
   TrackResult res;
   res.video = video;
+  res.landmarks = set;
   res.video_info = sampler.info();
   res.native_rate = opt.sampling.native;
   const cv::Size image(res.video_info.width, res.video_info.height);
@@ -394,7 +468,7 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
   };
   // A frame no pass covers; `moving`: the most moving blobs any marker look found in it.
   auto no_subject = [&](const FrameDetections& f, size_t moving) {
-    res.unlabelled_frames_with_six_moving += moving >= static_cast<size_t>(kNumLandmarks);
+    res.unlabelled_frames_with_six_moving += moving >= static_cast<size_t>(n_set);
     TrackedFrame tf;
     tf.frame = f.frame;
     tf.time_s = f.time_s;
@@ -411,7 +485,7 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
   auto new_acquisitions = [&]() {
     for (size_t c = 0; c < cues.size(); ++c)
       if (chosen < 0 || static_cast<int>(c) == chosen)
-        cues[c].acq = std::make_unique<Acquisition>(th, image, known_statics);
+        cues[c].acq = std::make_unique<Acquisition>(th, image, known_statics, set);
       else
         cues[c].acq.reset();
   };
@@ -428,7 +502,8 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
       res.noise_sigma = cues[c].noise;
       res.detection_level = cues[c].detector.adaptive() ? cues[c].level : 0.0;
       double peak = 0;
-      for (const Blob& b : start) peak += b.peak / kNumLandmarks;
+      for (int i = 0; i < kNumLandmarks; ++i)
+        if (set[i]) peak += start[i].peak / n_set;
       res.retro_reflective = cues[c].kind == MarkerKind::kWhite && peak >= kSaturatedPeak;
       std::string why;
       if (opt.detector.marker == MarkerKind::kAuto) {
@@ -449,8 +524,9 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
       res.labels_from_user = from_user;
       res.static_blobs = cues[c].acq->statics();
       double r_sum = 0;
-      for (const Blob& b : start) r_sum += b.radius_px;
-      res.mean_marker_radius_px = r_sum / kNumLandmarks;
+      for (int i = 0; i < kNumLandmarks; ++i)
+        if (set[i]) r_sum += start[i].radius_px;
+      res.mean_marker_radius_px = r_sum / n_set;
     }
     for (size_t o = 0; o < cues.size(); ++o)
       if (o != c) cues[o].acq.reset();
@@ -469,36 +545,62 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
       // markers' own contrasts now set the level (as for the frames to come): weaker blobs
       // (texture, folds, highlights) are dropped before tracking through the window.
       double level = 1e9;
-      for (const Blob& b : start)
-        level = std::min(level, std::max(min_level, opt.marker_level_fraction * b.contrast));
+      for (int i = 0; i < kNumLandmarks; ++i)
+        if (set[i]) level = std::min(level, std::max(min_level, opt.marker_level_fraction * start[i].contrast));
       for (FrameDetections& fd : buf)
         std::erase_if(fd.blobs, [&](const Blob& b) { return b.contrast < kAcceptedContrastOfLevel * level; });
     }
 
-    // Initial velocities from the neighbouring frame's nearest blobs (when there is one).
-    std::array<cv::Point2d, kNumLandmarks> vel{};
-    const int nb = label_k + 1 < static_cast<int>(buf.size()) ? label_k + 1 : label_k - 1;
-    if (nb >= 0 && nb != label_k) {
-      const double dt = buf[nb].time_s - buf[label_k].time_s;
+    // Extra markers on the body: moving blobs of the labelling frame, not labelled, of about
+    // the markers' size, inside the labelled markers' box grown by kExtraBoxMargin of its size.
+    std::vector<Blob> extras;
+    {
+      double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300, area_sum = 0;
       for (int i = 0; i < kNumLandmarks; ++i) {
-        double bd = 1e30;
-        cv::Point2d q = start[i].center;
-        for (const Blob& b : buf[nb].blobs) {
-          // Blobs of about the marker's size only (not a hand or a highlight next to it).
-          if (b.area_px > kLabelAreaSpread * start[i].area_px ||
-              b.area_px < start[i].area_px / kLabelAreaSpread)
-            continue;
-          const double d = Dist(b.center, start[i].center);
-          if (d < bd) { bd = d; q = b.center; }
-        }
-        vel[i] = (q - start[i].center) * (1.0 / dt);
+        if (!set[i]) continue;
+        x0 = std::min(x0, start[i].center.x), x1 = std::max(x1, start[i].center.x);
+        y0 = std::min(y0, start[i].center.y), y1 = std::max(y1, start[i].center.y);
+        area_sum += start[i].area_px;
+      }
+      const double area = area_sum / n_set, grow = kExtraBoxMargin * std::max(x1 - x0, y1 - y0);
+      const cv::Rect2d box(x0 - grow, y0 - grow, x1 - x0 + 2 * grow, y1 - y0 + 2 * grow);
+      for (const Blob& b : buf[label_k].blobs) {
+        bool labelled = false;
+        for (int i = 0; i < kNumLandmarks; ++i) labelled |= set[i] && Dist(b.center, start[i].center) < 1e-9;
+        if (labelled || IsStatic(b.center, statics, opt.static_radius_px) || !box.contains(b.center) ||
+            b.area_px > kLabelAreaSpread * area || b.area_px < area / kLabelAreaSpread || b.touches_roi_border)
+          continue;
+        extras.push_back(b);
       }
     }
+    res.passes.back().unlabelled_markers = static_cast<int>(extras.size());
+    // Initial velocities from the neighbouring frame's nearest blobs (when there is one).
+    std::array<cv::Point2d, kNumLandmarks> vel{};
+    std::vector<cv::Point2d> extra_vel(extras.size());
+    const int nb = label_k + 1 < static_cast<int>(buf.size()) ? label_k + 1 : label_k - 1;
+    auto velocity_of = [&](const Blob& s) {
+      if (nb < 0 || nb == label_k) return cv::Point2d(0, 0);
+      const double dt = buf[nb].time_s - buf[label_k].time_s;
+      double bd = 1e30;
+      cv::Point2d q = s.center;
+      for (const Blob& b : buf[nb].blobs) {
+        // Blobs of about the marker's size only (not a hand or a highlight next to it).
+        if (b.area_px > kLabelAreaSpread * s.area_px || b.area_px < s.area_px / kLabelAreaSpread) continue;
+        const double d = Dist(b.center, s.center);
+        if (d < bd) { bd = d; q = b.center; }
+      }
+      return (q - s.center) * (1.0 / dt);
+    };
+    for (int i = 0; i < kNumLandmarks; ++i)
+      if (set[i]) vel[i] = velocity_of(start[i]);
+    for (size_t e = 0; e < extras.size(); ++e) extra_vel[e] = velocity_of(extras[e]);
     std::vector<TrackedFrame> before;
     {
       std::array<cv::Point2d, kNumLandmarks> vneg;
       for (int i = 0; i < kNumLandmarks; ++i) vneg[i] = -vel[i];
-      LegTracker back(opt, start, -buf[label_k].time_s, vneg, statics, min_level);
+      std::vector<cv::Point2d> extra_vneg;
+      for (const cv::Point2d& v : extra_vel) extra_vneg.push_back(-v);
+      LegTracker back(opt, start, -buf[label_k].time_s, vneg, statics, min_level, extras, extra_vneg);
       for (int k = label_k - 1; k >= 0; --k) {
         back.Predict(-buf[k].time_s, image);
         StepResult r = back.Update(buf[k].blobs);
@@ -519,13 +621,14 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
     tf.frame = buf[label_k].frame;
     tf.time_s = buf[label_k].time_s;
     for (int i = 0; i < kNumLandmarks; ++i) {
+      if (!set[i]) continue;
       tf.points[i].p = start[i].center;
       tf.points[i].status = MarkerStatus::kTracked;
       tf.points[i].confidence = 1.0;
     }
     tf.flags.push_back(from_user ? "labelled_by_user" : "labelled");
     res.frames.push_back(std::move(tf));
-    leg = std::make_unique<LegTracker>(opt, start, buf[label_k].time_s, vel, statics, min_level);
+    leg = std::make_unique<LegTracker>(opt, start, buf[label_k].time_s, vel, statics, min_level, extras, extra_vel);
     if (pass == 0) res.segment_length_px = leg->reference_lengths();
     for (size_t k = label_k + 1; k < buf.size(); ++k) {
       leg->Predict(buf[k].time_s, image);
@@ -560,6 +663,7 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
       std::array<Blob, kNumLandmarks> start;
       bool all = true;
       for (int i = 0; i < kNumLandmarks && all; ++i) {
+        if (!set[i]) continue;
         double bd = opt.label_radius_px;
         int best = -1;
         for (int j = 0; j < static_cast<int>(it->blobs.size()); ++j) {
@@ -582,9 +686,21 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
         rtl = acq.right_to_left();
         evidence = acq.direction_evidence();
       } else {
-        // Not translating (e.g. a treadmill): the toe marker is anterior of the heel.
-        rtl = start[kMT].center.x < start[kH].center.x;
-        evidence = "labelled heel -> metatarsal direction";
+        // Not translating (e.g. a treadmill): the toe marker is anterior of the heel (of the
+        // malleolus when the heel carries no marker; the malleolus anterior of the heel when the
+        // toe carries none). Without foot markers it is not decidable: left to right, said so.
+        if (set[kMT] && set[kH]) {
+          rtl = start[kMT].center.x < start[kH].center.x;
+          evidence = "labelled heel -> metatarsal direction";
+        } else if (set[kMT] && set[kM]) {
+          rtl = start[kMT].center.x < start[kM].center.x;
+          evidence = "labelled malleolus -> metatarsal direction";
+        } else if (set[kH] && set[kM]) {
+          rtl = start[kM].center.x < start[kH].center.x;
+          evidence = "labelled heel -> malleolus direction";
+        } else {
+          evidence = "not decidable from the labels (no foot marker, not translating): left_to_right assumed";
+        }
       }
       start_pass(c, start, static_cast<int>(it - buf.begin()), rtl, evidence, true);
       user.reset();
@@ -714,13 +830,14 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
                                 " ms searched: no moving ", looks,
                                 " blob standing out from its background",
                                 max_any > 0 ? "; only static ones, e.g. lamps" : "", ")"));
-    if (max_moving < kNumLandmarks)
+    if (max_moving < static_cast<size_t>(n_set))
       throw ProcessingError(Cat(video.string(), ": found at most ", max_moving,
                                 " moving markers anywhere in the clip (", ms, " ms searched, ",
-                                looks, "), need all 6 (shoulder, trochanter, condyle, malleolus, "
-                                "heel, metatarsal) visible in one frame"));
-    throw ProcessingError(Cat(video.string(), ": could not label the six markers anywhere in the clip (",
-                              ms, " ms searched: no frame with six moving markers in the expected "
+                                looks, "), need all ", n_set, " (", LandmarkSetText(set),
+                                ") visible in one frame"));
+    throw ProcessingError(Cat(video.string(), ": could not label the ", n_set, " markers (",
+                              LandmarkSetText(set), ") anywhere in the clip (", ms,
+                              " ms searched: no frame with ", n_set, " moving markers in the expected "
                               "body order); give approximate positions with --labels"));
   }
   res.timing = sampler.stats();
@@ -745,10 +862,11 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
         fr.pass = -1;
   }
 
-  FillGaps(&res.frames, opt.max_gap_frames);
+  FillGaps(&res.frames, opt.max_gap_frames, set);
   double nf = 0;
   for (const TrackedFrame& fr : res.frames) nf += fr.pass >= 0;
   for (int l = 0; l < kNumLandmarks; ++l) {
+    if (!set[l]) continue;
     LandmarkSummary& s = res.summary[l];
     double csum = 0;
     int cn = 0;

@@ -27,8 +27,29 @@
 
 namespace sagitta {
 
+// The landmarks on the body (a marker subset, `--landmarks`): entry i says whether landmark i
+// (core/landmarks.h order) carries a marker. Absent landmarks are never searched, labelled or
+// written (docs/tracker.md, "Marker subsets").
+using LandmarkSet = std::array<bool, kNumLandmarks>;
+inline constexpr LandmarkSet kAllLandmarkSet = {true, true, true, true, true, true};
+int LandmarkCount(const LandmarkSet& set);
+// "trochanter,condyle,malleolus,metatarsal" (body order).
+std::string LandmarkSetText(const LandmarkSet& set);
+// Why the body-order rules cannot label `set` (empty when they can): at least 3 landmarks, at
+// least two of shoulder / trochanter / condyle / malleolus (the vertical order and the scale),
+// and the landmarks connected by body-model segments (kSegments: a lost marker is re-acquired
+// only next to a neighbour).
+std::string LandmarkSetProblem(const LandmarkSet& set);
+// Parses a comma-separated list of landmark names (any order, written back in body order).
+// InputError "option <option> = <text>: ..." for an unknown or repeated name or a set that
+// cannot be labelled (LandmarkSetProblem); `check_labelling` false: any non-empty set (synth).
+LandmarkSet ParseLandmarkSet(const std::string& text, const std::string& option = "--landmarks",
+                             bool check_labelling = true);
+
 struct TrackOptions {
   FrameSamplingOptions sampling;  // 25 Hz by default, or native
+  // The landmarks carrying a marker (default all six); see LandmarkSet.
+  LandmarkSet landmarks = kAllLandmarkSet;
   // Marker look: kAuto by default (white and coloured cues both searched during acquisition;
   // the one labelled first wins) with threshold 0 = adaptive levels (top-hat over the local
   // background, levels from the clip's noise, then from each marker's own contrast). kWhite
@@ -45,7 +66,7 @@ struct TrackOptions {
   double marker_level_fraction = 0.4;
   double min_level_keep = 0.6;
   // Optional landmark CSV (docs/formats.md contract, unit px) with ONE row: approximate positions
-  // of all six landmarks in the frame given by its `frame` column. Overrides automatic labelling.
+  // of all the landmarks of `landmarks` (all six by default) in the frame given by its `frame` column. Overrides automatic labelling.
   std::filesystem::path labels_csv;
   // A user label takes the nearest blob within this distance, px.
   double label_radius_px = 30.0;
@@ -134,6 +155,9 @@ struct TrackPass {
   bool right_to_left = false;
   std::string direction_evidence;
   bool labels_from_user = false;
+  // Moving marker-like blobs on the body in the labelling frame that are not landmarks (extra
+  // markers: pelvis, thigh or shank clusters): followed as unlabelled, never output.
+  int unlabelled_markers = 0;
 };
 
 enum class TrackVerdict { kOk, kReview, kFailed };
@@ -141,6 +165,7 @@ const char* TrackVerdictName(TrackVerdict v);
 
 struct TrackResult {
   std::filesystem::path video;
+  LandmarkSet landmarks = kAllLandmarkSet;  // the landmarks tracked (TrackOptions::landmarks)
   VideoInfo video_info;
   FrameTimingStats timing;
   double rate_hz = 0.0;
@@ -151,19 +176,20 @@ struct TrackResult {
   bool labels_from_user = false;
   std::vector<cv::Point2d> static_blobs;  // rejected background blobs, px
   // Reference lengths (px) of shoulder-trochanter, trochanter-condyle, condyle-malleolus,
-  // malleolus-heel, malleolus-metatarsal, heel-metatarsal at labelling.
+  // malleolus-heel, malleolus-metatarsal, heel-metatarsal at labelling (0 for a segment with an
+  // end not in `landmarks`).
   std::array<double, 6> segment_length_px{};
   double mean_marker_radius_px = 0.0;
   long long full_frame_detections = 0;  // frames searched in full (acquisition + re-acquisition)
-  // Frames outside every pass (never labelled) in which six or more moving (not static)
-  // marker-like blobs were found: the subject may have been in view untracked (verdict review).
+  // Frames outside every pass (never labelled) in which as many moving (not static) marker-like
+  // blobs as landmarks tracked (six by default) or more were found: the subject may have been in view untracked (verdict review).
   long long unlabelled_frames_with_six_moving = 0;
   // The background's image shift over the clip (tracker/camera_motion.h): a camera that moved
   // (a pan following the walker) is tracked in image coordinates, but no fixed calibration maps
   // its pixels to metres (CheckFixedCamera).
   CameraMotionSummary camera;
   std::vector<TrackedFrame> frames;
-  // Over the frames of the passes.
+  // Over the frames of the passes (zero for landmarks not in `landmarks`).
   std::array<LandmarkSummary, kNumLandmarks> summary;
   std::vector<TrackPass> passes;
   // Marker look used (white or color) and why (auto: what each look found).
@@ -204,8 +230,8 @@ void CheckFixedCamera(const TrackResult& result, const std::string& what);
 // unreadable: the landmarks file is the input).
 void CheckFixedCameraOfTrackFile(const std::filesystem::path& landmarks_px, const std::string& what);
 
-// The landmarks_px.csv table of a result (frame, time_s, <landmark>_x_px / _y_px per landmark,
-// then <landmark>_status / _confidence): what WriteTrackOutputs writes and ScoreTrack reads.
+// The landmarks_px.csv table of a result (frame, time_s, <landmark>_x_px / _y_px per landmark of
+// result.landmarks, then <landmark>_status / _confidence): what WriteTrackOutputs writes and ScoreTrack reads.
 TimeSeries TrackTable(const TrackResult& result);
 
 // Second decoding pass drawing labels, crosses, trails and the stick figure, coloured by status
