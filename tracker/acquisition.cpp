@@ -174,7 +174,7 @@ std::vector<std::array<int, kNumLandmarks>> LabelCandidates(const std::vector<Bl
   if (fits.empty()) return {};
   double best_contrast = 0, best_span = 0;
   for (const Fit& f : fits) best_contrast = std::max(best_contrast, f.contrast);
-  auto strong = [&](const Fit& f) { return f.contrast >= (1 - th.contrast_tie_fraction) * best_contrast; };
+  auto strong = [&](const Fit& f) { return f.contrast >= best_contrast * (1 - th.contrast_tie_fraction / need); };
   for (const Fit& f : fits)
     if (strong(f)) best_span = std::max(best_span, f.span);
   std::vector<const Fit*> kept;
@@ -297,10 +297,12 @@ double Acquisition::NonRigidity(size_t k, const std::vector<Blob>& mk,
          std::abs(buf_[kk].time_s - buf_[k].time_s) <= th_.rigidity_window_s;
          kk += dir) {
       const std::vector<Blob> m = Moving(buf_[kk].blobs);
+      const bool first = kk == static_cast<long long>(k) + dir;
       for (int i = 0; i < kNumLandmarks; ++i) {
         if (!alive[i]) continue;
         const cv::Point2d pred = p[i] + v[i];
-        double bd = reach;
+        double bd = first ? reach
+                          : std::max(th_.rigidity_reach_px, th_.rigidity_reach_radii * mk[label[i]].radius_px);
         int best = -1;
         for (int j = 0; j < static_cast<int>(m.size()); ++j)
           if (const double d = Dist(m[j].center, pred); d < bd) { bd = d; best = j; }
@@ -311,13 +313,18 @@ double Acquisition::NonRigidity(size_t k, const std::vector<Blob>& mk,
       record(p, alive);
     }
   }
+  auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
   double sum = 0;
-  for (std::vector<double>& l : len) {
+  for (const std::vector<double>& l : len) {
     if (l.size() < 3) continue;
-    const auto [lo, hi] = std::minmax_element(l.begin(), l.end());
-    const double range = *hi - *lo;
-    std::nth_element(l.begin(), l.begin() + l.size() / 2, l.end());
-    sum += range / std::max(l[l.size() / 2], 1e-9);
+    const double med = median(l);
+    if (med < 1.0) continue;
+    std::vector<double> dev;
+    for (double x : l) dev.push_back(std::abs(x - med) / med);
+    sum += median(dev);
   }
   return sum;
 }

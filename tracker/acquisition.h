@@ -68,19 +68,23 @@ struct AcquisitionThresholds {
   // The six discs' areas within this factor of their median (one marker size; streaks apart).
   double max_area_spread = 4.0;
   // Extra markers on the body (pelvis, thigh and shank clusters) are as bright as the landmarks'
-  // and can fit the body order in their place. Of the subsets that fit, those with a total
-  // contrast within contrast_tie_fraction of the strongest are equally strong (markers differ by
-  // noise, shade and blur); of them those whose vertical extent is within span_tie_fraction of
-  // the tallest (mid-thigh and mid-shank markers fit as a half-size body: ~25 % shorter); of
-  // them, when more than one is left (an ASIS marker fits in the trochanter's place, ~7 %
-  // taller), the most rigid over the frames within rigidity_window_s either side: each labelled
-  // blob followed frame to frame (nearest moving blob to its constant-velocity prediction), the
-  // relative range (max - min) / median of each body-model segment's length summed (the thigh
-  // trochanter-condyle is rigid, ASIS-condyle changes with hip flexion); then the shortest
-  // body-model segments.
-  double contrast_tie_fraction = 0.15;
+  // and can fit the body order in their place. Of the subsets that fit, those whose total
+  // contrast is short of the strongest's by at most contrast_tie_fraction of its mean marker
+  // contrast are equally strong (one marker exchanged for another as bright; not for a dim
+  // highlight); of them those whose vertical extent is within span_tie_fraction of the tallest
+  // (mid-thigh and mid-shank markers fit as a half-size body: ~25 % shorter); of them, when more
+  // than one is left (an ASIS marker fits in the trochanter's place, ~7 % taller), the most
+  // rigid over the frames within rigidity_window_s either side: each labelled blob followed
+  // frame to frame (the nearest moving blob to its constant-velocity prediction, within
+  // max(rigidity_reach_px, rigidity_reach_radii x its radius) after the first step), and per
+  // body-model segment the median relative deviation of its length from its median, summed (the
+  // thigh trochanter-condyle is rigid, ASIS-condyle changes with hip flexion); then the
+  // shortest body-model segments.
+  double contrast_tie_fraction = 0.3;
   double span_tie_fraction = 0.15;
   double rigidity_window_s = 0.3;
+  double rigidity_reach_px = 4.0;
+  double rigidity_reach_radii = 2.0;
 };
 
 // The blobs of `b` (exactly LandmarkCount(set) of them) in body order: entry i the index into

@@ -58,6 +58,12 @@ constexpr double kMinContrastRatio = 0.5;
 constexpr double kLostContrastRatio = 0.25;
 // Exchanging two markers' blobs costing less than this more (Mahalanobis^2) is a near swap.
 constexpr double kNearSwapMargin = 4.0;
+// A motion streak lies along the marker's path: once the marker is predicted to move at least
+// kStreakCheckMinTravelPx over the frame step, a streak whose long axis is more than
+// kStreakMaxAngleDeg off the predicted direction of motion is not this marker (a strip of
+// bright wall between the hand and the body, elongated across the motion).
+constexpr double kStreakCheckMinTravelPx = 3.0;
+constexpr double kStreakMaxAngleDeg = 35.0;
 // Extra markers (decoys) on the thigh, shank and pelvis: the condyle's process noise.
 constexpr double kDecoyAccelScale = 0.6;
 
@@ -103,6 +109,7 @@ LegTracker::LegTracker(const TrackOptions& opt, const std::array<Blob, kNumLandm
 
 std::vector<SearchWindow> LegTracker::Predict(double t, cv::Size image) {
   image_ = image;
+  dt_ = t - t_;
   t_ = t;
   std::vector<SearchWindow> wins;
   // Decoys are predicted (no window of their own: their blobs matter inside the landmarks'
@@ -168,6 +175,16 @@ bool LegTracker::LooksLike(int i, const Blob& b) const {
   // ones may be a partly covered marker (Measure decides).
   const double r_ref = std::sqrt(ref_area_[i] / CV_PI);
   if (b.streak && b.width_px > kMaxWidthOfDiameter * 2 * r_ref + kWidthSlackPx) return false;
+  if (b.streak && b.boundary.size() >= 5) {
+    const cv::Point2d v = filter_[i].velocity();
+    if (std::hypot(v.x, v.y) * std::abs(dt_) >= kStreakCheckMinTravelPx) {
+      const cv::Moments mo = cv::moments(b.boundary);
+      const double axis = 0.5 * std::atan2(2 * mo.mu11, mo.mu20 - mo.mu02);
+      // Angle between two undirected lines, 0..90 deg.
+      double d = std::abs(std::remainder(axis - std::atan2(v.y, v.x), CV_PI)) * 180.0 / CV_PI;
+      if (d > kStreakMaxAngleDeg) return false;
+    }
+  }
   if (!b.streak && b.area_px > kMaxAreaRatio * ref_area_[i]) return false;
   // Contrast: a disc blurred along a path of length L - 2r keeps ~2r / (L - 2r) of its contrast
   // (a pixel is covered for that part of the exposure); anything far dimmer than expected is a

@@ -113,6 +113,7 @@ class LegTracker {
   std::array<int, kNumLandmarks> lost_run_{};
   std::array<double, kNumLandmarks> last_seen_t_{};
   double t_ = 0.0;
+  double dt_ = 0.0;  // of the last Predict
   double px_per_m_ = 1.0;
   cv::Size image_;
 };
