@@ -23,6 +23,12 @@ foreach(fixture synth_default synth_rtl_50fps synth_1080p synth_seed5)
       SAGITTA_TRACKER_NATIVE_CASE=${native})
   endif()
 endforeach()
+# Marker subsets (--landmarks) and extra markers on the body, on clips the test renders with
+# `sagitta synth` (tracker_landmarks_test.cpp).
+sagitta_add_test(tracker landmarks SOURCES tracker_landmarks_test.cpp DEPS sagitta_tracker)
+if(SAGITTA_BUILD_TESTS)
+  add_dependencies(tracker_landmarks sagitta)
+endif()
 # "Memory must not grow with clip length": peak RSS of tracking a 4 s and a 20 s clip.
 sagitta_add_test(tracker memory SOURCES tracker_memory_test.cpp DEPS sagitta_tracker)
 # Scoring a track against synth truth (tracker/track_score.h): one helper for the synth tests,

@@ -130,7 +130,7 @@ std::vector<std::array<int, kNumLandmarks>> LabelCandidates(const std::vector<Bl
   order.resize(std::min<size_t>(order.size(), static_cast<size_t>(th.max_label_candidates)));
   const int n = static_cast<int>(order.size());
   if (n < need) return {};
-  // Every subset of `need` (at most C(10, 5) = 252) that fits, with its total contrast and the
+  // Every subset of `need` (at most C(12, 6) = 924) that fits, with its total contrast and the
   // total length of its body-model segments.
   struct Fit {
     std::array<int, kNumLandmarks> label;
@@ -152,8 +152,10 @@ std::vector<std::array<int, kNumLandmarks>> LabelCandidates(const std::vector<Bl
       for (int k = 0; k < kNumLandmarks; ++k)
         if ((*l)[k] >= 0) f.label[k] = order[pick[(*l)[k]]];
       f.contrast = score;
+      // The vertical extent of the upper chain (shoulder .. malleolus present): the body's
+      // height without the foot (a toe marker is barely below the ankle).
       double top = 1e300, bottom = -1e300;
-      for (int k = 0; k < kNumLandmarks; ++k)
+      for (int k = 0; k <= kM; ++k)
         if (f.label[k] >= 0) {
           top = std::min(top, b[f.label[k]].center.y);
           bottom = std::max(bottom, b[f.label[k]].center.y);
@@ -292,6 +294,7 @@ double Acquisition::NonRigidity(size_t k, const std::vector<Blob>& mk,
   for (int dir : {-1, 1}) {
     std::array<cv::Point2d, kNumLandmarks> p = p0, v{};
     std::array<bool, kNumLandmarks> alive = alive0;
+    std::array<int, kNumLandmarks> missed{};
     for (long long kk = static_cast<long long>(k) + dir;
          kk >= 0 && kk < static_cast<long long>(buf_.size()) &&
          std::abs(buf_[kk].time_s - buf_[k].time_s) <= th_.rigidity_window_s;
@@ -306,11 +309,19 @@ double Acquisition::NonRigidity(size_t k, const std::vector<Blob>& mk,
         int best = -1;
         for (int j = 0; j < static_cast<int>(m.size()); ++j)
           if (const double d = Dist(m[j].center, pred); d < bd) { bd = d; best = j; }
-        if (best < 0) { alive[i] = false; continue; }
+        if (best < 0) {
+          // Hidden (an arm in front): coast on the prediction for a few frames.
+          if (first || ++missed[i] > th_.rigidity_max_missed) alive[i] = false;
+          p[i] = pred;
+          continue;
+        }
+        missed[i] = 0;
         v[i] = m[best].center - p[i];
         p[i] = m[best].center;
       }
-      record(p, alive);
+      std::array<bool, kNumLandmarks> seen = alive;
+      for (int i = 0; i < kNumLandmarks; ++i) seen[i] = alive[i] && missed[i] == 0;
+      record(p, seen);
     }
   }
   auto median = [](std::vector<double> v) {

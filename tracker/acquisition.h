@@ -52,14 +52,16 @@ struct AcquisitionThresholds {
   double min_direction_px = 0.3;
   double min_match_reach_px = 20.0;
   double match_reach_fraction = 0.06;
-  // Labelling: the max_label_candidates highest-contrast moving blobs are tried, every subset of
-  // as many as landmarks on the body (six by default). Body order (image y down): each of shoulder, trochanter, condyle, malleolus at least
+  // Labelling: the max_label_candidates highest-contrast moving blobs are tried (room for the
+  // six landmarks, three extra markers and a few highlights), every subset of as many as
+  // landmarks on the body (six by default). Body order (image y down): each of shoulder,
+  // trochanter, condyle, malleolus at least
   // min_step_fraction of their vertical span below the previous one; both foot markers >= 1 px
   // below the malleolus and within foot_reach (x leg length) of it; thigh / leg and
   // trunk (shoulder-trochanter) / thigh within the ratio ranges; heel and toe at least
   // min_foot_dx (x thigh + leg) apart in x. With a marker subset each rule applies when its
   // landmarks are present (the vertical order to those of shoulder..malleolus present).
-  int max_label_candidates = 10;
+  int max_label_candidates = 12;
   double min_step_fraction = 0.08;
   double foot_reach = 0.6;
   double min_thigh_to_leg = 0.6, max_thigh_to_leg = 1.6;
@@ -71,8 +73,9 @@ struct AcquisitionThresholds {
   // and can fit the body order in their place. Of the subsets that fit, those whose total
   // contrast is short of the strongest's by at most contrast_tie_fraction of its mean marker
   // contrast are equally strong (one marker exchanged for another as bright; not for a dim
-  // highlight); of them those whose vertical extent is within span_tie_fraction of the tallest
-  // (mid-thigh and mid-shank markers fit as a half-size body: ~25 % shorter); of them, when more
+  // highlight); of them those whose upper chain (shoulder .. malleolus) spans within
+  // span_tie_fraction of the tallest in y (mid-thigh and mid-shank markers fit as a half-size
+  // body, ASIS to mid-shank in the four joint-centre set: >= 19 % shorter); of them, when more
   // than one is left (an ASIS marker fits in the trochanter's place, ~7 % taller), the most
   // rigid over the frames within rigidity_window_s either side: each labelled blob followed
   // frame to frame (the nearest moving blob to its constant-velocity prediction, within
@@ -82,7 +85,8 @@ struct AcquisitionThresholds {
   // shortest body-model segments.
   double contrast_tie_fraction = 0.3;
   double span_tie_fraction = 0.15;
-  double rigidity_window_s = 0.3;
+  double rigidity_window_s = 0.6;
+  int rigidity_max_missed = 3;
   double rigidity_reach_px = 4.0;
   double rigidity_reach_radii = 2.0;
 };

@@ -64,8 +64,13 @@ constexpr double kNearSwapMargin = 4.0;
 // bright wall between the hand and the body, elongated across the motion).
 constexpr double kStreakCheckMinTravelPx = 3.0;
 constexpr double kStreakMaxAngleDeg = 35.0;
-// Extra markers (decoys) on the thigh, shank and pelvis: the condyle's process noise.
+// Extra markers (decoys) on the thigh, shank and pelvis: the condyle's process noise. A
+// marker-like blob that no landmark or decoy claims, inside the tracked markers' box grown by
+// kDecoyBoxMargin of its larger side, while every landmark is tracked, becomes a decoy (an
+// extra marker hidden at labelling); at most kMaxDecoys.
 constexpr double kDecoyAccelScale = 0.6;
+constexpr double kDecoyBoxMargin = 0.1;
+constexpr size_t kMaxDecoys = 8;
 
 double Dist(const cv::Point2d& a, const cv::Point2d& b) { return std::hypot(a.x - b.x, a.y - b.y); }
 
@@ -100,6 +105,8 @@ LegTracker::LegTracker(const TrackOptions& opt, const std::array<Blob, kNumLandm
   for (size_t e = 0; e < extras.size(); ++e) {
     const double a = opt.accel_mps2 * kDecoyAccelScale * px_per_m_;
     Decoy d;
+    d.area = extras[e].area_px;
+    d.contrast = extras[e].contrast;
     d.filter.Init(extras[e].center, t, a * a * 0.04, kMeasurementSigmaPx, 0.5 * px_per_m_);
     if (e < extra_velocity.size()) d.filter.SetVelocity(extra_velocity[e]);
     d.last_seen_t = t;
@@ -112,28 +119,32 @@ std::vector<SearchWindow> LegTracker::Predict(double t, cv::Size image) {
   dt_ = t - t_;
   t_ = t;
   std::vector<SearchWindow> wins;
-  // Decoys are predicted (no window of their own: their blobs matter inside the landmarks'
-  // windows); one unseen for pass_end_s is dropped.
-  std::erase_if(decoys_, [&](const Decoy& d) { return std::abs(t - d.last_seen_t) > opt_.pass_end_s; });
-  for (Decoy& d : decoys_) d.filter.Predict(t);
+  auto add_window = [&](const MarkerFilter& f, const cv::Point2d& p, double area, double streak, double level) {
+    const cv::Matx22d S = f.InnovationCovariance();
+    const double tr = S(0, 0) + S(1, 1), det = S(0, 0) * S(1, 1) - S(0, 1) * S(1, 0);
+    const double lmax = tr / 2 + std::sqrt(std::max(0.0, tr * tr / 4 - det));
+    const double r_marker = std::sqrt(area / CV_PI);
+    // Room for the whole blob (a streak reaches half its length from its centre).
+    const double r = std::clamp(std::sqrt(opt_.gate_chi2 * lmax) + kWindowMarkerRadii * r_marker + 0.5 * streak + 4,
+                                kMinWindowRadiusPx, opt_.max_window_fraction * std::max(image.width, image.height));
+    cv::Rect rc(cvFloor(p.x - r), cvFloor(p.y - r), cvCeil(2 * r) + 1, cvCeil(2 * r) + 1);
+    rc &= cv::Rect(0, 0, image.width, image.height);
+    if (rc.area() > 0) wins.push_back({rc, level});
+  };
+  double level_all = 1e9, area_sum = 0;
   for (int i = 0; i < kNumLandmarks; ++i) {
     if (!set_[i]) continue;
     pred_[i] = filter_[i].Predict(t);
-    const cv::Matx22d S = filter_[i].InnovationCovariance();
-    const double tr = S(0, 0) + S(1, 1), det = S(0, 0) * S(1, 1) - S(0, 1) * S(1, 0);
-    const double lmax = tr / 2 + std::sqrt(std::max(0.0, tr * tr / 4 - det));
-    const double r_marker = std::sqrt(ref_area_[i] / CV_PI);
-    // Room for the whole blob (a streak reaches half its length from its centre).
-    const double r = std::clamp(std::sqrt(opt_.gate_chi2 * lmax) + kWindowMarkerRadii * r_marker +
-                                    0.5 * streak_len_[i] + 4,
-                                kMinWindowRadiusPx,
-                                opt_.max_window_fraction * std::max(image.width, image.height));
-    cv::Rect rc(cvFloor(pred_[i].x - r), cvFloor(pred_[i].y - r), cvCeil(2 * r) + 1,
-                cvCeil(2 * r) + 1);
-    rc &= cv::Rect(0, 0, image.width, image.height);
     const double level = std::max(min_level_, opt_.marker_level_fraction * ref_contrast_[i]);
-    if (rc.area() > 0) wins.push_back({rc, level});
+    add_window(filter_[i], pred_[i], ref_area_[i], streak_len_[i], level);
+    level_all = std::min(level_all, level);
+    area_sum += ref_area_[i];
   }
+  // Decoys are searched too (a small window each, at the lowest marker level), so that they
+  // stay followed while their landmark neighbour is; one unseen for pass_end_s is dropped.
+  std::erase_if(decoys_, [&](const Decoy& d) { return std::abs(t - d.last_seen_t) > opt_.pass_end_s; });
+  const double area_mean = area_sum / std::max(1, static_cast<int>(std::count(set_.begin(), set_.end(), true)));
+  for (Decoy& d : decoys_) add_window(d.filter, d.filter.Predict(t), area_mean, 0.0, level_all);
   // Merge overlapping windows so a blob is never cut between two of them.
   bool merged = true;
   while (merged) {
@@ -170,13 +181,18 @@ bool LegTracker::AllLostFor(double seconds) const {
 }
 
 bool LegTracker::LooksLike(int i, const Blob& b) const {
+  return LooksLikeMarker(b, ref_area_[i], ref_contrast_[i], filter_[i].velocity(),
+                         lost_run_[i] >= kLostFramesForFullSearch);
+}
+
+bool LegTracker::LooksLikeMarker(const Blob& b, double ref_area, double ref_contrast, const cv::Point2d& v,
+                                 bool lost) const {
   // Appearance gate: a blob far larger than the marker (a hand, a highlight on skin or clothes)
   // or far wider (a streak is as wide as the marker, however long) is not this marker. Smaller
   // ones may be a partly covered marker (Measure decides).
-  const double r_ref = std::sqrt(ref_area_[i] / CV_PI);
+  const double r_ref = std::sqrt(ref_area / CV_PI);
   if (b.streak && b.width_px > kMaxWidthOfDiameter * 2 * r_ref + kWidthSlackPx) return false;
   if (b.streak && b.boundary.size() >= 5) {
-    const cv::Point2d v = filter_[i].velocity();
     if (std::hypot(v.x, v.y) * std::abs(dt_) >= kStreakCheckMinTravelPx) {
       const cv::Moments mo = cv::moments(b.boundary);
       const double axis = 0.5 * std::atan2(2 * mo.mu11, mo.mu20 - mo.mu02);
@@ -185,14 +201,13 @@ bool LegTracker::LooksLike(int i, const Blob& b) const {
       if (d > kStreakMaxAngleDeg) return false;
     }
   }
-  if (!b.streak && b.area_px > kMaxAreaRatio * ref_area_[i]) return false;
+  if (!b.streak && b.area_px > kMaxAreaRatio * ref_area) return false;
   // Contrast: a disc blurred along a path of length L - 2r keeps ~2r / (L - 2r) of its contrast
   // (a pixel is covered for that part of the exposure); anything far dimmer than expected is a
   // highlight or a fold, not the marker. Relaxed while the marker is lost (a sudden shade).
   const double expected =
-      ref_contrast_[i] * std::min(1.0, 2 * r_ref / std::max(b.length_px - 2 * r_ref, 1e-9));
-  const double need = lost_run_[i] >= kLostFramesForFullSearch ? kLostContrastRatio : kMinContrastRatio;
-  return b.contrast >= need * expected;
+      ref_contrast * std::min(1.0, 2 * r_ref / std::max(b.length_px - 2 * r_ref, 1e-9));
+  return b.contrast >= (lost ? kLostContrastRatio : kMinContrastRatio) * expected;
 }
 
 std::vector<const Blob*> LegTracker::Candidates(const std::vector<Blob>& all) const {
@@ -380,6 +395,52 @@ void LegTracker::FlagNearSwaps(const std::array<int, kNumLandmarks>& assign,
     }
 }
 
+void LegTracker::SpawnDecoys(const std::vector<const Blob*>& cand, const std::vector<double>& d2,
+                             const Assignment& as, const StepResult& out) {
+  // Only while every landmark is tracked: an unclaimed marker-like blob on the body then cannot
+  // be a landmark coming back into view.
+  const int n = kNumLandmarks, m = static_cast<int>(cand.size());
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300, area = 0, contrast = 0;
+  int count = 0;
+  for (int i = 0; i < n; ++i) {
+    if (!set_[i]) continue;
+    if (out.points[i].status != MarkerStatus::kTracked) return;
+    const cv::Point2d p = out.points[i].p;
+    x0 = std::min(x0, p.x), x1 = std::max(x1, p.x), y0 = std::min(y0, p.y), y1 = std::max(y1, p.y);
+    area += ref_area_[i];
+    contrast += ref_contrast_[i];
+    ++count;
+  }
+  if (count == 0) return;
+  area /= count;
+  contrast /= count;
+  const double grow = kDecoyBoxMargin * std::max(x1 - x0, y1 - y0);
+  const cv::Rect2d box(x0 - grow, y0 - grow, x1 - x0 + 2 * grow, y1 - y0 + 2 * grow);
+  for (int j = 0; j < m && decoys_.size() < kMaxDecoys; ++j) {
+    bool claimed = std::find(as.blob.begin(), as.blob.end(), j) != as.blob.end() ||
+                   std::find(as.decoy_blob.begin(), as.decoy_blob.end(), j) != as.decoy_blob.end();
+    // In no landmark's gate (a landmark could still take it) and not a decoy's.
+    for (int i = 0; i < n + static_cast<int>(decoys_.size()) && !claimed; ++i) claimed = d2[i * m + j] < kUnassignedCost;
+    const Blob& b = *cand[j];
+    if (claimed || b.streak || !box.contains(b.center) || b.area_px < opt_.partial_area_ratio * area ||
+        !LooksLikeMarker(b, area, contrast, cv::Point2d(0, 0), false))
+      continue;
+    // Moving with the nearest landmark.
+    int near = -1;
+    double bd = 1e300;
+    for (int i = 0; i < n; ++i)
+      if (set_[i] && Dist(out.points[i].p, b.center) < bd) { bd = Dist(out.points[i].p, b.center); near = i; }
+    const double a = opt_.accel_mps2 * kDecoyAccelScale * px_per_m_;
+    Decoy d;
+    d.area = b.area_px;
+    d.contrast = b.contrast;
+    d.filter.Init(b.center, t_, a * a * 0.04, kMeasurementSigmaPx, 0.5 * px_per_m_);
+    d.filter.SetVelocity(filter_[near].velocity());
+    d.last_seen_t = t_;
+    decoys_.push_back(d);
+  }
+}
+
 void LegTracker::FollowLengths(const StepResult& out) {
   // Reference lengths follow the skin-marker variation slowly.
   for (size_t s = 0; s < kSegments.size(); ++s) {
@@ -405,6 +466,9 @@ StepResult LegTracker::Update(const std::vector<Blob>& all_candidates) {
     }
   for (int e = 0; e < static_cast<int>(decoys_.size()); ++e)
     for (int j = 0; j < m; ++j) {
+      // A decoy is a marker too: not a hand or a highlight (the appearance it had at labelling).
+      const Decoy& dc = decoys_[e];
+      if (!LooksLikeMarker(*cand[j], dc.area, dc.contrast, dc.filter.velocity(), false)) continue;
       const double v = decoys_[e].filter.Mahalanobis2(cand[j]->center);
       if (v <= opt_.gate_chi2) d2[(n + e) * m + j] = v;
     }
@@ -448,6 +512,7 @@ StepResult LegTracker::Update(const std::vector<Blob>& all_candidates) {
     if (tp.confidence < opt_.low_confidence) out.flags.push_back(Cat("low_confidence:", name));
   }
   FlagNearSwaps(as.blob, d2, m, &out);
+  SpawnDecoys(cand, d2, as, out);
   FollowLengths(out);
   return out;
 }

@@ -78,10 +78,15 @@ class LegTracker {
   struct Decoy {
     MarkerFilter filter;
     double last_seen_t = 0.0;
+    double area = 0.0, contrast = 0.0;  // at labelling
   };
   std::vector<const Blob*> Candidates(const std::vector<Blob>& all) const;
   // Appearance gate: can blob b be marker i (size, streak width)?
   bool LooksLike(int i, const Blob& b) const;
+  // The same for a marker of this reference area, contrast and velocity (px/s; a streak must lie
+  // along it), relaxed while lost.
+  bool LooksLikeMarker(const Blob& b, double ref_area, double ref_contrast, const cv::Point2d& velocity,
+                       bool lost) const;
   // Gated Hungarian assignment (rows: the landmarks, then the decoys; `d2` in that order),
   // re-solved while the body model rejects a pairing.
   Assignment Assign(const std::vector<const Blob*>& cand, const std::vector<double>& d2) const;
@@ -97,6 +102,10 @@ class LegTracker {
   void FlagNearSwaps(const std::array<int, kNumLandmarks>& assign, const std::vector<double>& d2,
                      int m, StepResult* out) const;
   void FollowLengths(const StepResult& out);
+  // New decoys: marker-like blobs on the body no landmark or decoy claims, while every landmark
+  // is tracked (an extra marker hidden at labelling).
+  void SpawnDecoys(const std::vector<const Blob*>& cand, const std::vector<double>& d2, const Assignment& as,
+                   const StepResult& out);
 
   // Segment s of kSegments has both ends on the body.
   bool SegmentPresent(size_t s) const { return set_[kSegments[s][0]] && set_[kSegments[s][1]]; }

@@ -191,12 +191,15 @@ std::string LandmarkSetProblem(const LandmarkSet& set) {
         grew = true;
       }
   }
-  for (int l = 0; l < kNumLandmarks; ++l)
-    if (set[l] && !reached[l])
-      return Cat(LandmarkName(kAllLandmarks[l]),
-                 " has no body-model neighbour in the set (segments: shoulder-trochanter, "
-                 "trochanter-condyle, condyle-malleolus, malleolus-heel, malleolus-metatarsal, "
-                 "heel-metatarsal)");
+  LandmarkSet apart{}, with{};
+  for (int l = 0; l < kNumLandmarks; ++l) {
+    with[l] = set[l] && reached[l];
+    apart[l] = set[l] && !reached[l];
+  }
+  if (LandmarkCount(apart) > 0)
+    return Cat("not connected by body-model segments (", LandmarkSetText(with), " apart from ",
+               LandmarkSetText(apart), "; segments: shoulder-trochanter, trochanter-condyle, "
+               "condyle-malleolus, malleolus-heel, malleolus-metatarsal, heel-metatarsal)");
   return "";
 }
 
