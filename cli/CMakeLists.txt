@@ -32,6 +32,9 @@ if(SAGITTA_BUILD_TESTS)
   sagitta_add_test(cli batch_run SOURCES batch_run_test.cpp DEPS sagitta_pipeline FIXTURES run_default)
   add_dependencies(cli_run_output sagitta)
   add_dependencies(cli_batch_run sagitta)
+  # --landmarks end to end: a four-marker clip tracked, then kinematics with run_default's calibration.
+  sagitta_add_test(cli track_landmarks SOURCES track_landmarks_test.cpp DEPS sagitta_core FIXTURES run_default)
+  add_dependencies(cli_track_landmarks sagitta)
 endif()
 # The bad-input corpus of issue 13 (testdata/bad_inputs/): exit codes, one-line messages, nothing
 # written, no input modified, every case under a 10 s timeout.

@@ -71,6 +71,11 @@ constexpr double kStreakMaxAngleDeg = 35.0;
 constexpr double kDecoyAccelScale = 0.6;
 constexpr double kDecoyBoxMargin = 0.1;
 constexpr size_t kMaxDecoys = 8;
+// ... and only when at least kDecoyMinSeparationRadii marker radii from every landmark (not a
+// piece of a landmark's blob, not a highlight next to it). A decoy's assignment cost carries
+// kDecoyCostPenalty (Mahalanobis^2) more: a landmark on its own prediction keeps its blob.
+constexpr double kDecoyMinSeparationRadii = 6.0;
+constexpr double kDecoyCostPenalty = 4.0;
 
 double Dist(const cv::Point2d& a, const cv::Point2d& b) { return std::hypot(a.x - b.x, a.y - b.y); }
 
@@ -425,6 +430,11 @@ void LegTracker::SpawnDecoys(const std::vector<const Blob*>& cand, const std::ve
     if (claimed || b.streak || !box.contains(b.center) || b.area_px < opt_.partial_area_ratio * area ||
         !LooksLikeMarker(b, area, contrast, cv::Point2d(0, 0), false))
       continue;
+    bool apart = true;
+    for (int i = 0; i < n; ++i)
+      apart = apart && (!set_[i] || Dist(out.points[i].p, b.center) >=
+                                        kDecoyMinSeparationRadii * std::sqrt(ref_area_[i] / CV_PI));
+    if (!apart) continue;
     // Moving with the nearest landmark.
     int near = -1;
     double bd = 1e300;
@@ -469,7 +479,7 @@ StepResult LegTracker::Update(const std::vector<Blob>& all_candidates) {
       // A decoy is a marker too: not a hand or a highlight (the appearance it had at labelling).
       const Decoy& dc = decoys_[e];
       if (!LooksLikeMarker(*cand[j], dc.area, dc.contrast, dc.filter.velocity(), false)) continue;
-      const double v = decoys_[e].filter.Mahalanobis2(cand[j]->center);
+      const double v = decoys_[e].filter.Mahalanobis2(cand[j]->center) + kDecoyCostPenalty;
       if (v <= opt_.gate_chi2) d2[(n + e) * m + j] = v;
     }
   Assignment as = Assign(cand, d2);
