@@ -281,10 +281,12 @@ bool Acquisition::DecideDirection() {
 double Acquisition::NonRigidity(size_t k, const std::vector<Blob>& mk,
                                 const std::array<int, kNumLandmarks>& label) const {
   const double reach = std::max(th_.min_match_reach_px, th_.match_reach_fraction * image_.width);
-  std::array<std::vector<double>, kSegments.size()> len;
+  std::array<std::vector<cv::Point2d>, kSegments.size()> len;  // (time, length)
+  double t_now = buf_[k].time_s;
   auto record = [&](const std::array<cv::Point2d, kNumLandmarks>& p, const std::array<bool, kNumLandmarks>& alive) {
     for (size_t s = 0; s < kSegments.size(); ++s)
-      if (alive[kSegments[s][0]] && alive[kSegments[s][1]]) len[s].push_back(Dist(p[kSegments[s][0]], p[kSegments[s][1]]));
+      if (alive[kSegments[s][0]] && alive[kSegments[s][1]])
+        len[s].emplace_back(t_now - buf_[k].time_s, Dist(p[kSegments[s][0]], p[kSegments[s][1]]));
   };
   std::array<cv::Point2d, kNumLandmarks> p0{};
   std::array<bool, kNumLandmarks> alive0{};
@@ -295,11 +297,13 @@ double Acquisition::NonRigidity(size_t k, const std::vector<Blob>& mk,
     std::array<cv::Point2d, kNumLandmarks> p = p0, v{};
     std::array<bool, kNumLandmarks> alive = alive0;
     std::array<int, kNumLandmarks> missed{};
+    std::array<bool, kNumLandmarks> intact{};
     for (long long kk = static_cast<long long>(k) + dir;
          kk >= 0 && kk < static_cast<long long>(buf_.size()) &&
          std::abs(buf_[kk].time_s - buf_[k].time_s) <= th_.rigidity_window_s;
          kk += dir) {
       const std::vector<Blob> m = Moving(buf_[kk].blobs);
+      t_now = buf_[kk].time_s;
       const bool first = kk == static_cast<long long>(k) + dir;
       for (int i = 0; i < kNumLandmarks; ++i) {
         if (!alive[i]) continue;
@@ -318,9 +322,11 @@ double Acquisition::NonRigidity(size_t k, const std::vector<Blob>& mk,
         missed[i] = 0;
         v[i] = m[best].center - p[i];
         p[i] = m[best].center;
+        // Lengths only between intact discs (a partly covered marker's centroid is biased).
+        intact[i] = m[best].streak || m[best].area_px >= th_.rigidity_intact_area * mk[label[i]].area_px;
       }
       std::array<bool, kNumLandmarks> seen = alive;
-      for (int i = 0; i < kNumLandmarks; ++i) seen[i] = alive[i] && missed[i] == 0;
+      for (int i = 0; i < kNumLandmarks; ++i) seen[i] = alive[i] && missed[i] == 0 && intact[i];
       record(p, seen);
     }
   }
@@ -328,21 +334,34 @@ double Acquisition::NonRigidity(size_t k, const std::vector<Blob>& mk,
     std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
     return v[v.size() / 2];
   };
+  // Per segment: the median relative residual of its length about a straight line in time (an
+  // image length drifts slowly with the walker's place in the view: perspective, lens
+  // distortion; a non-rigid pair oscillates with the gait cycle).
   double sum = 0;
-  for (const std::vector<double>& l : len) {
+  for (const std::vector<cv::Point2d>& l : len) {
     if (l.size() < 3) continue;
-    const double med = median(l);
-    if (med < 1.0) continue;
+    double st = 0, sl = 0, stt = 0, stl = 0;
+    for (const cv::Point2d& q : l) st += q.x, sl += q.y, stt += q.x * q.x, stl += q.x * q.y;
+    const double nn = static_cast<double>(l.size()), den = nn * stt - st * st;
+    const double slope = std::abs(den) > 1e-12 ? (nn * stl - st * sl) / den : 0.0, icpt = (sl - slope * st) / nn;
+    const double mean = sl / nn;
+    if (mean < 1.0) continue;
     std::vector<double> dev;
-    for (double x : l) dev.push_back(std::abs(x - med) / med);
+    for (const cv::Point2d& q : l) dev.push_back(std::abs(q.y - (icpt + slope * q.x)) / mean);
     sum += median(dev);
   }
   return sum;
 }
 
-std::optional<std::array<int, kNumLandmarks>> Acquisition::ChooseLabels(size_t k, const std::vector<Blob>& mk) const {
+std::optional<std::array<int, kNumLandmarks>> Acquisition::ChooseLabels(size_t k, const std::vector<Blob>& mk,
+                                                                        bool* wait) const {
   const auto c = LabelCandidates(mk, set_, rtl_, th_);
   if (c.empty()) return std::nullopt;
+  // Rigidity needs the frames after k too: wait for them (unless the clip has ended).
+  if (c.size() > 1 && !clip_ended_ && buf_.back().time_s - buf_[k].time_s < th_.rigidity_window_s) {
+    *wait = true;
+    return std::nullopt;
+  }
   if (c.size() == 1) return c.front();
   size_t best = 0;
   double best_v = 1e300;
@@ -354,7 +373,9 @@ std::optional<std::array<int, kNumLandmarks>> Acquisition::ChooseLabels(size_t k
 void Acquisition::FindLabelFrame() {
   for (size_t k = label_checked_; k + 1 < buf_.size() && label_k_ < 0; ++k, label_checked_ = k) {
     const std::vector<Blob> mk = Moving(buf_[k].blobs), mn = Moving(buf_[k + 1].blobs);
-    const auto a = ChooseLabels(k, mk), b = ChooseLabels(k + 1, mn);
+    bool wait = false;
+    const auto a = ChooseLabels(k, mk, &wait), b = ChooseLabels(k + 1, mn, &wait);
+    if (wait) break;  // frame k again once more frames have come
     if (!a || !b) continue;
     bool consistent = true;
     for (int i = 0; i < kNumLandmarks; ++i) {
@@ -376,8 +397,9 @@ void Acquisition::FindLabelFrame() {
   }
 }
 
-bool Acquisition::TryLabel() {
+bool Acquisition::TryLabel(bool clip_ended) {
   if (label_k_ >= 0) return true;
+  clip_ended_ = clip_ended;
   UpdateStatics(false);
   if (!statics_done_) return false;
   // The direction is re-decided on the current window until the labels are set (a walker who

@@ -79,7 +79,9 @@ struct AcquisitionThresholds {
   // than one is left (an ASIS marker fits in the trochanter's place, ~7 % taller), the most
   // rigid over the frames within rigidity_window_s either side: each labelled blob followed
   // frame to frame (the nearest moving blob to its constant-velocity prediction, within
-  // max(rigidity_reach_px, rigidity_reach_radii x its radius) after the first step), and per
+  // max(rigidity_reach_px, rigidity_reach_radii x its radius) after the first step; coasting
+  // up to rigidity_max_missed frames unseen; lengths only where both ends are intact discs, at
+  // least rigidity_intact_area of their area at labelling), and per
   // body-model segment the median relative deviation of its length from its median, summed (the
   // thigh trochanter-condyle is rigid, ASIS-condyle changes with hip flexion); then the
   // shortest body-model segments.
@@ -87,8 +89,9 @@ struct AcquisitionThresholds {
   double span_tie_fraction = 0.15;
   double rigidity_window_s = 0.6;
   int rigidity_max_missed = 3;
-  double rigidity_reach_px = 4.0;
-  double rigidity_reach_radii = 2.0;
+  double rigidity_intact_area = 0.85;
+  double rigidity_reach_px = 6.0;
+  double rigidity_reach_radii = 3.5;
 };
 
 // The blobs of `b` (exactly LandmarkCount(set) of them) in body order: entry i the index into
@@ -122,8 +125,9 @@ class Acquisition {
 
   // Step 1. Frames that leave the window (older than window_s, never labelled) go to `evicted`.
   void Add(FrameDetections f, std::vector<FrameDetections>* evicted);
-  // Steps 2-4 on the current window; true once labelled.
-  bool TryLabel();
+  // Steps 2-4 on the current window; true once labelled. `clip_ended`: no frame will follow
+  // (an ambiguous labelling is decided on the frames there are instead of waiting for more).
+  bool TryLabel(bool clip_ended = false);
   // Steps 2 and 3 only (a user-labelled clip, or a clip too short for the static window).
   void UpdateStatics(bool force);
   bool DecideDirection();
@@ -145,7 +149,9 @@ class Acquisition {
  private:
   std::vector<Blob> Moving(const std::vector<Blob>& blobs) const;
   // The labelling of frame k's moving blobs `mk` (LabelCandidates; the most rigid of several).
-  std::optional<std::array<int, kNumLandmarks>> ChooseLabels(size_t k, const std::vector<Blob>& mk) const;
+  // *wait: several candidates and fewer than rigidity_window_s of frames after k yet.
+  std::optional<std::array<int, kNumLandmarks>> ChooseLabels(size_t k, const std::vector<Blob>& mk,
+                                                             bool* wait) const;
   // Summed relative range of the body-model segment lengths, the labelled blobs followed over
   // the frames within rigidity_window_s of frame k.
   double NonRigidity(size_t k, const std::vector<Blob>& mk, const std::array<int, kNumLandmarks>& label) const;
@@ -162,6 +168,7 @@ class Acquisition {
   std::string evidence_;
   size_t label_checked_ = 0;  // frames [0, label_checked_) already rejected
   int label_k_ = -1;
+  bool clip_ended_ = false;
   std::array<int, kNumLandmarks> label_idx_{};
   size_t max_moving_ = 0, max_any_ = 0;
 };

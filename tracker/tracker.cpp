@@ -809,7 +809,7 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
       if (!cues[c].acq) continue;
       Acquisition& acq = *cues[c].acq;
       acq.UpdateStatics(true);
-      if (acq.TryLabel())
+      if (acq.TryLabel(/*clip_ended=*/true))
         start_pass(c, acq.LabelledBlobs(), acq.label_index(), acq.right_to_left(),
                    acq.direction_evidence(), false);
       cues[c].max_moving = std::max(cues[c].max_moving, acq.max_moving());
