@@ -189,8 +189,9 @@ std::vector<std::array<int, kNumLandmarks>> LabelCandidates(const std::vector<Bl
 }
 
 Acquisition::Acquisition(const AcquisitionThresholds& th, cv::Size image,
-                         std::vector<cv::Point2d> known_statics, const LandmarkSet& landmarks)
-    : th_(th), image_(image), set_(landmarks), statics_(std::move(known_statics)) {}
+                         std::vector<cv::Point2d> known_statics, const LandmarkSet& landmarks,
+                         const TrackOptions* track)
+    : th_(th), image_(image), set_(landmarks), track_(track), statics_(std::move(known_statics)) {}
 
 std::vector<Blob> Acquisition::Moving(const std::vector<Blob>& blobs) const {
   // Not static, and standing out among the frame's moving blobs: at least min_relative_contrast
@@ -280,7 +281,6 @@ bool Acquisition::DecideDirection() {
 
 double Acquisition::NonRigidity(size_t k, const std::vector<Blob>& mk,
                                 const std::array<int, kNumLandmarks>& label) const {
-  const double reach = std::max(th_.min_match_reach_px, th_.match_reach_fraction * image_.width);
   std::array<std::vector<cv::Point2d>, kSegments.size()> len;  // (time, length)
   double t_now = buf_[k].time_s;
   auto record = [&](const std::array<cv::Point2d, kNumLandmarks>& p, const std::array<bool, kNumLandmarks>& alive) {
@@ -293,40 +293,31 @@ double Acquisition::NonRigidity(size_t k, const std::vector<Blob>& mk,
   for (int i = 0; i < kNumLandmarks; ++i)
     if (set_[i]) { p0[i] = mk[label[i]].center; alive0[i] = true; }
   record(p0, alive0);
+  // Each labelled marker followed by the tracker itself (LegTracker over the window's
+  // detections, backwards with negated time), lengths recorded between confidently tracked
+  // markers (a partly covered marker's centre is less certain).
+  TrackOptions o = track_ != nullptr ? *track_ : TrackOptions{};
+  o.landmarks = set_;
+  o.progress = nullptr;
+  std::array<Blob, kNumLandmarks> start;
+  for (int i = 0; i < kNumLandmarks; ++i)
+    if (set_[i]) start[i] = mk[label[i]];
   for (int dir : {-1, 1}) {
-    std::array<cv::Point2d, kNumLandmarks> p = p0, v{};
-    std::array<bool, kNumLandmarks> alive = alive0;
-    std::array<int, kNumLandmarks> missed{};
-    std::array<bool, kNumLandmarks> intact{};
+    LegTracker leg(o, start, dir * buf_[k].time_s, {}, statics_, 0.0);
     for (long long kk = static_cast<long long>(k) + dir;
          kk >= 0 && kk < static_cast<long long>(buf_.size()) &&
          std::abs(buf_[kk].time_s - buf_[k].time_s) <= th_.rigidity_window_s;
          kk += dir) {
-      const std::vector<Blob> m = Moving(buf_[kk].blobs);
+      leg.Predict(dir * buf_[kk].time_s, image_);
+      const StepResult r = leg.Update(buf_[kk].blobs);
       t_now = buf_[kk].time_s;
-      const bool first = kk == static_cast<long long>(k) + dir;
+      std::array<cv::Point2d, kNumLandmarks> p{};
+      std::array<bool, kNumLandmarks> seen{};
       for (int i = 0; i < kNumLandmarks; ++i) {
-        if (!alive[i]) continue;
-        const cv::Point2d pred = p[i] + v[i];
-        double bd = first ? reach
-                          : std::max(th_.rigidity_reach_px, th_.rigidity_reach_radii * mk[label[i]].radius_px);
-        int best = -1;
-        for (int j = 0; j < static_cast<int>(m.size()); ++j)
-          if (const double d = Dist(m[j].center, pred); d < bd) { bd = d; best = j; }
-        if (best < 0) {
-          // Hidden (an arm in front): coast on the prediction for a few frames.
-          if (first || ++missed[i] > th_.rigidity_max_missed) alive[i] = false;
-          p[i] = pred;
-          continue;
-        }
-        missed[i] = 0;
-        v[i] = m[best].center - p[i];
-        p[i] = m[best].center;
-        // Lengths only between intact discs (a partly covered marker's centroid is biased).
-        intact[i] = m[best].streak || m[best].area_px >= th_.rigidity_intact_area * mk[label[i]].area_px;
+        p[i] = r.points[i].p;
+        seen[i] = set_[i] && r.points[i].status == MarkerStatus::kTracked &&
+                  r.points[i].confidence >= th_.rigidity_min_confidence;
       }
-      std::array<bool, kNumLandmarks> seen = alive;
-      for (int i = 0; i < kNumLandmarks; ++i) seen[i] = alive[i] && missed[i] == 0 && intact[i];
       record(p, seen);
     }
   }
@@ -371,10 +362,12 @@ std::optional<std::array<int, kNumLandmarks>> Acquisition::ChooseLabels(size_t k
 }
 
 void Acquisition::FindLabelFrame() {
+  waiting_ = false;
   for (size_t k = label_checked_; k + 1 < buf_.size() && label_k_ < 0; ++k, label_checked_ = k) {
     const std::vector<Blob> mk = Moving(buf_[k].blobs), mn = Moving(buf_[k + 1].blobs);
     bool wait = false;
     const auto a = ChooseLabels(k, mk, &wait), b = ChooseLabels(k + 1, mn, &wait);
+    waiting_ = wait;
     if (wait) break;  // frame k again once more frames have come
     if (!a || !b) continue;
     bool consistent = true;
@@ -400,6 +393,7 @@ void Acquisition::FindLabelFrame() {
 bool Acquisition::TryLabel(bool clip_ended) {
   if (label_k_ >= 0) return true;
   clip_ended_ = clip_ended;
+  waiting_ = false;
   UpdateStatics(false);
   if (!statics_done_) return false;
   // The direction is re-decided on the current window until the labels are set (a walker who

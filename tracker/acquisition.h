@@ -77,21 +77,17 @@ struct AcquisitionThresholds {
   // span_tie_fraction of the tallest in y (mid-thigh and mid-shank markers fit as a half-size
   // body, ASIS to mid-shank in the four joint-centre set: >= 19 % shorter); of them, when more
   // than one is left (an ASIS marker fits in the trochanter's place, ~7 % taller), the most
-  // rigid over the frames within rigidity_window_s either side: each labelled blob followed
-  // frame to frame (the nearest moving blob to its constant-velocity prediction, within
-  // max(rigidity_reach_px, rigidity_reach_radii x its radius) after the first step; coasting
-  // up to rigidity_max_missed frames unseen; lengths only where both ends are intact discs, at
-  // least rigidity_intact_area of their area at labelling), and per
-  // body-model segment the median relative deviation of its length from its median, summed (the
-  // thigh trochanter-condyle is rigid, ASIS-condyle changes with hip flexion); then the
-  // shortest body-model segments.
+  // rigid over the frames within rigidity_window_s either side: each labelled marker followed
+  // by the tracker (LegTracker over the window's detections), and per body-model segment the
+  // median relative residual of its length about a straight line in time (lengths drift slowly
+  // with the walker's place in the view; a non-rigid pair oscillates with the gait cycle),
+  // between markers tracked with confidence >= rigidity_min_confidence, summed (the thigh
+  // trochanter-condyle is rigid, ASIS-condyle changes with hip flexion); then the shortest
+  // body-model segments.
   double contrast_tie_fraction = 0.3;
   double span_tie_fraction = 0.15;
   double rigidity_window_s = 0.6;
-  int rigidity_max_missed = 3;
-  double rigidity_intact_area = 0.85;
-  double rigidity_reach_px = 6.0;
-  double rigidity_reach_radii = 3.5;
+  double rigidity_min_confidence = 0.6;
 };
 
 // The blobs of `b` (exactly LandmarkCount(set) of them) in body order: entry i the index into
@@ -121,7 +117,7 @@ class Acquisition {
  public:
   Acquisition(const AcquisitionThresholds& th, cv::Size image,
               std::vector<cv::Point2d> known_statics = {},
-              const LandmarkSet& landmarks = kAllLandmarkSet);
+              const LandmarkSet& landmarks = kAllLandmarkSet, const TrackOptions* track = nullptr);
 
   // Step 1. Frames that leave the window (older than window_s, never labelled) go to `evicted`.
   void Add(FrameDetections f, std::vector<FrameDetections>* evicted);
@@ -140,6 +136,8 @@ class Acquisition {
   std::deque<FrameDetections>& frames() { return buf_; }
   const std::vector<cv::Point2d>& statics() const { return statics_; }
   bool have_direction() const { return have_direction_; }
+  // Several labellings fit a frame and the frames to tell them apart have not come yet.
+  bool waiting() const { return waiting_; }
   bool right_to_left() const { return rtl_; }
   const std::string& direction_evidence() const { return evidence_; }
   size_t max_moving() const { return max_moving_; }
@@ -160,6 +158,7 @@ class Acquisition {
   AcquisitionThresholds th_;
   cv::Size image_;
   LandmarkSet set_;
+  const TrackOptions* track_ = nullptr;  // for the rigidity test's tracker (defaults if null)
   std::deque<FrameDetections> buf_;
   std::vector<cv::Point2d> statics_;
   size_t static_from_ = 0;  // first frame of the next static window (index into buf_)
@@ -169,6 +168,7 @@ class Acquisition {
   size_t label_checked_ = 0;  // frames [0, label_checked_) already rejected
   int label_k_ = -1;
   bool clip_ended_ = false;
+  bool waiting_ = false;
   std::array<int, kNumLandmarks> label_idx_{};
   size_t max_moving_ = 0, max_any_ = 0;
 };

@@ -488,7 +488,7 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
   auto new_acquisitions = [&]() {
     for (size_t c = 0; c < cues.size(); ++c)
       if (chosen < 0 || static_cast<int>(c) == chosen)
-        cues[c].acq = std::make_unique<Acquisition>(th, image, known_statics, set);
+        cues[c].acq = std::make_unique<Acquisition>(th, image, known_statics, set, &opt);
       else
         cues[c].acq.reset();
   };
@@ -761,7 +761,13 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
         continue;
       }
       for (size_t c = 0; c < cues.size(); ++c) {
-        if (!cues[c].acq || !cues[c].acq->TryLabel()) continue;
+        if (!cues[c].acq) continue;
+        if (!cues[c].acq->TryLabel()) {
+          // A look waiting to tell equally good labellings apart holds the later looks back
+          // (else a weaker look's labelling would win meanwhile).
+          if (cues[c].acq->waiting()) break;
+          continue;
+        }
         Acquisition& acq = *cues[c].acq;
         start_pass(c, acq.LabelledBlobs(), acq.label_index(), acq.right_to_left(),
                    acq.direction_evidence(), false);
