@@ -349,7 +349,7 @@ std::optional<std::array<int, kNumLandmarks>> Acquisition::ChooseLabels(size_t k
   const auto c = LabelCandidates(mk, set_, rtl_, th_);
   if (c.empty()) return std::nullopt;
   // Rigidity needs the frames after k too: wait for them (unless the clip has ended).
-  if (c.size() > 1 && !clip_ended_ && buf_.back().time_s - buf_[k].time_s < th_.rigidity_window_s) {
+  if (c.size() > 1 && !clip_ended_ && buf_.back().time_s - buf_[k].time_s < th_.rigidity_wait_s) {
     *wait = true;
     return std::nullopt;
   }

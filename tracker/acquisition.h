@@ -87,6 +87,7 @@ struct AcquisitionThresholds {
   double contrast_tie_fraction = 0.3;
   double span_tie_fraction = 0.15;
   double rigidity_window_s = 0.6;
+  double rigidity_wait_s = 0.6;
   double rigidity_min_confidence = 0.6;
 };
 

@@ -108,6 +108,12 @@ LegTracker::LegTracker(const TrackOptions& opt, const std::array<Blob, kNumLandm
     last_seen_t_[i] = t;
   }
   for (size_t e = 0; e < extras.size(); ++e) {
+    // Not a second blob of a landmark's own marker (a split or duplicated detection).
+    bool apart = true;
+    for (int i = 0; i < kNumLandmarks; ++i)
+      apart = apart && (!set_[i] || Dist(start[i].center, extras[e].center) >=
+                                        kDecoyMinSeparationRadii * std::sqrt(ref_area_[i] / CV_PI));
+    if (!apart) continue;
     const double a = opt.accel_mps2 * kDecoyAccelScale * px_per_m_;
     Decoy d;
     d.area = extras[e].area_px;

@@ -576,7 +576,6 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
         extras.push_back(b);
       }
     }
-    res.passes.back().unlabelled_markers = static_cast<int>(extras.size());
     // Initial velocities from the neighbouring frame's nearest blobs (when there is one).
     std::array<cv::Point2d, kNumLandmarks> vel{};
     std::vector<cv::Point2d> extra_vel(extras.size());
@@ -632,6 +631,7 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
     tf.flags.push_back(from_user ? "labelled_by_user" : "labelled");
     res.frames.push_back(std::move(tf));
     leg = std::make_unique<LegTracker>(opt, start, buf[label_k].time_s, vel, statics, min_level, extras, extra_vel);
+    res.passes.back().unlabelled_markers = leg->unlabelled_followed();
     if (pass == 0) res.segment_length_px = leg->reference_lengths();
     for (size_t k = label_k + 1; k < buf.size(); ++k) {
       leg->Predict(buf[k].time_s, image);
