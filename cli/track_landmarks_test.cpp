@@ -115,7 +115,7 @@ TEST(LandmarksCli, FourJointCentresTrackedThenKinematicsOfThePartialChain) {
               n, a.rows(), rms, ankle);
   EXPECT_GE(n, static_cast<int>(0.9 * a.rows()));
   EXPECT_GE(ankle, static_cast<int>(0.9 * a.rows()));
-  EXPECT_LE(rms, 3.0);
+  EXPECT_LE(rms, 1.5);  // measured 0.51 deg (18 Dec 2026)
 }
 
 }  // namespace
