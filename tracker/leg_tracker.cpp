@@ -76,9 +76,6 @@ constexpr size_t kMaxDecoys = 8;
 // kDecoyCostPenalty (Mahalanobis^2) more: a landmark on its own prediction keeps its blob.
 constexpr double kDecoyMinSeparationRadii = 6.0;
 constexpr double kDecoyCostPenalty = 4.0;
-// A blob within this Mahalanobis^2 of a decoy's prediction (and nearer it than a lost
-// landmark's) is never given to a landmark that is lost.
-constexpr double kDecoyClaimChi2 = 4.0;
 
 double Dist(const cv::Point2d& a, const cv::Point2d& b) { return std::hypot(a.x - b.x, a.y - b.y); }
 
@@ -488,13 +485,8 @@ StepResult LegTracker::Update(const std::vector<Blob>& all_candidates) {
       // A decoy is a marker too: not a hand or a highlight (the appearance it had at labelling).
       const Decoy& dc = decoys_[e];
       if (!LooksLikeMarker(*cand[j], dc.area, dc.contrast, dc.filter.velocity(), false)) continue;
-      const double raw = decoys_[e].filter.Mahalanobis2(cand[j]->center);
-      if (raw + kDecoyCostPenalty <= opt_.gate_chi2) d2[(n + e) * m + j] = raw + kDecoyCostPenalty;
-      // A blob right on a decoy's prediction is that extra marker: a landmark coming back from
-      // lost (wide gate) does not take it.
-      if (raw <= kDecoyClaimChi2)
-        for (int i = 0; i < n; ++i)
-          if (set_[i] && lost_run_[i] > 0 && d2[i * m + j] > raw) d2[i * m + j] = kUnassignedCost;
+      const double v = decoys_[e].filter.Mahalanobis2(cand[j]->center) + kDecoyCostPenalty;
+      if (v <= opt_.gate_chi2) d2[(n + e) * m + j] = v;
     }
   Assignment as = Assign(cand, d2);
   RequireAnchors(&as.blob);
