@@ -462,6 +462,7 @@ std::vector<std::string> ReportWarnings(const PipelineReport& rep, const dynamic
   // Markers missing or gap-filled while the foot is on the ground.
   const auto stances = StanceIntervals(kin);
   for (Landmark l : kAllLandmarks) {
+    if (!rep.track.landmarks[LandmarkIndex(l)]) continue;  // not in the tracked set (--landmarks)
     for (const auto& [a, b] : stances) {
       int lost = 0, filled = 0;
       for (const TrackedFrame& f : rep.track.frames) {
@@ -647,6 +648,7 @@ fs::path WriteHtmlReport(const fs::path& out, const PipelineReport& rep, const H
     std::stable_sort(v.begin(), v.end(), [](const Flagged& a, const Flagged& b) { return !a.lost_only && b.lost_only; });
   }
   for (Landmark l : kAllLandmarks) {
+    if (!rep.track.landmarks[LandmarkIndex(l)]) continue;  // not in the tracked set (--landmarks)
     const LandmarkSummary& s = rep.track.summary[LandmarkIndex(l)];
     h << "<tr><td>" << LandmarkName(l) << "</td><td>" << Fmt(100 * s.tracked_fraction, 1) << "</td><td>"
       << Fmt(100 * s.filled_fraction, 1) << "</td><td>" << Fmt(100 * s.lost_fraction, 1) << "</td><td>"
@@ -658,6 +660,7 @@ fs::path WriteHtmlReport(const fs::path& out, const PipelineReport& rep, const H
     std::vector<std::string> labels;
     std::vector<double> tr, fi, lo;
     for (Landmark l : kAllLandmarks) {
+      if (!rep.track.landmarks[LandmarkIndex(l)]) continue;  // not in the tracked set (--landmarks)
       const LandmarkSummary& s = rep.track.summary[LandmarkIndex(l)];
       labels.emplace_back(LandmarkName(l));
       tr.push_back(100 * s.tracked_fraction);
@@ -672,6 +675,7 @@ fs::path WriteHtmlReport(const fs::path& out, const PipelineReport& rep, const H
     std::vector<double> t;
     for (const TrackedFrame& f : rep.track.frames) t.push_back(f.time_s);
     for (Landmark l : kAllLandmarks) {
+      if (!rep.track.landmarks[LandmarkIndex(l)]) continue;  // not in the tracked set (--landmarks)
       std::vector<double> c;
       for (const TrackedFrame& f : rep.track.frames) {
         const TrackedPoint& p = f.points[LandmarkIndex(l)];
@@ -692,6 +696,7 @@ fs::path WriteHtmlReport(const fs::path& out, const PipelineReport& rep, const H
   }
   bool any_thumb = false;
   for (Landmark l : kAllLandmarks) {
+    if (!rep.track.landmarks[LandmarkIndex(l)]) continue;  // not in the tracked set (--landmarks)
     const auto& fr = flagged[LandmarkIndex(l)];
     if (fr.empty()) continue;
     h << "<h3>Flagged frames: " << LandmarkName(l) << " (" << fr.size() << ")</h3><div class=\"thumbs\">";

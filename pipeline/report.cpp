@@ -88,6 +88,7 @@ fs::path WriteReport(const fs::path& out, const PipelineReport& rep) {
      << Fmt(rep.track.rate_hz, 2) << " Hz, walking " << (rep.track.right_to_left ? "right to left" : "left to right")
      << "\n\n| landmark | tracked % | filled % | lost % | mean confidence |\n|---|---|---|---|---|\n";
   for (Landmark l : kAllLandmarks) {
+    if (!rep.track.landmarks[LandmarkIndex(l)]) continue;  // not in the tracked set (--landmarks)
     const LandmarkSummary& s = rep.track.summary[LandmarkIndex(l)];
     md << "| " << LandmarkName(l) << " | " << Fmt(100 * s.tracked_fraction, 1) << " | "
        << Fmt(100 * s.filled_fraction, 1) << " | " << Fmt(100 * s.lost_fraction, 1) << " | "
