@@ -427,11 +427,16 @@ void LegTracker::SpawnDecoys(const std::vector<const Blob*>& cand, const std::ve
   contrast /= count;
   const double grow = kDecoyBoxMargin * std::max(x1 - x0, y1 - y0);
   const cv::Rect2d box(x0 - grow, y0 - grow, x1 - x0 + 2 * grow, y1 - y0 + 2 * grow);
+  if (m == 0) return;
+  SAGITTA_CHECK(d2.size() % static_cast<size_t>(m) == 0 && d2.size() / m >= static_cast<size_t>(n),
+                "decoy spawning: cost matrix of ", d2.size(), " for ", m, " candidates");
+  const int cost_rows = static_cast<int>(d2.size() / m);
   for (int j = 0; j < m && decoys_.size() < kMaxDecoys; ++j) {
     bool claimed = std::find(as.blob.begin(), as.blob.end(), j) != as.blob.end() ||
                    std::find(as.decoy_blob.begin(), as.decoy_blob.end(), j) != as.decoy_blob.end();
-    // In no landmark's gate (a landmark could still take it) and not a decoy's.
-    for (int i = 0; i < n + static_cast<int>(decoys_.size()) && !claimed; ++i) claimed = d2[i * m + j] < kUnassignedCost;
+    // In no landmark's gate (a landmark could still take it) and not a decoy's: the rows of d2
+    // are the landmarks and the decoys of this frame's assignment (decoys_ grows in this loop).
+    for (int i = 0; i < cost_rows && !claimed; ++i) claimed = d2[i * m + j] < kUnassignedCost;
     const Blob& b = *cand[j];
     if (claimed || b.streak || !box.contains(b.center) || b.area_px < opt_.partial_area_ratio * area ||
         !LooksLikeMarker(b, area, contrast, cv::Point2d(0, 0), false))
