@@ -20,12 +20,7 @@ using testing::RunSagitta;
 const std::string kA1 = std::string(SAGITTA_TESTDATA_DIR) + "/winter/winter_A1_raw_coordinates_cm.flat.csv";
 const std::string kMap = "ribcage=shoulder,hip=trochanter,knee=condyle,ankle=malleolus,met5=metatarsal";
 
-fs::path Scratch(const std::string& name) {
-  const fs::path d = fs::path(SAGITTA_BINARY_DIR) / "kinematics_cli_test" / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path Scratch(const std::string& name) { return testing::ScratchDir("kinematics_cli_test", name); }
 
 fs::path WriteSubject(const fs::path& dir) {
   const fs::path p = dir / "subject.yml";
@@ -33,12 +28,6 @@ fs::path WriteSubject(const fs::path& dir) {
                       "segments:\n"
                       "  hat: {proximal: shoulder, distal: trochanter, com_from_proximal_m: -0.0355}\n";
   return p;
-}
-
-int Lines(const std::string& s) {
-  int n = 0;
-  for (char c : s) n += c == '\n';
-  return n;
 }
 
 TEST(KinematicsCli, WinterTableA1WithColumnMap) {
@@ -111,7 +100,7 @@ TEST(KinematicsCli, BadInputExitsThreeWithOneLine) {
   for (const Case& c : cases) {
     const auto r = RunSagitta(c.args);
     EXPECT_EQ(r.code, 3) << c.args << "\n" << r.output;
-    EXPECT_EQ(Lines(r.output), 1) << r.output;
+    EXPECT_EQ(testing::LineCount(r.output), 1) << r.output;
     EXPECT_NE(r.output.find(c.expect), std::string::npos) << r.output;
   }
   EXPECT_FALSE(fs::exists(d / "o3" / "kinematics.json"));  // no half-written output
@@ -152,7 +141,7 @@ TEST(KinematicsCli, WintersProcessingReproducesTableA3Accelerations) {
   const auto bad = RunSagitta("kinematics " + kA1 + " --map " + kMap + " --subject " + WriteSubject(d).string() +
                               " --derivatives finite --out " + (d / "bad").string());
   EXPECT_EQ(bad.code, 3) << bad.output;
-  EXPECT_EQ(Lines(bad.output), 1) << bad.output;
+  EXPECT_EQ(testing::LineCount(bad.output), 1) << bad.output;
   EXPECT_NE(bad.output.find("--derivatives"), std::string::npos) << bad.output;
   EXPECT_FALSE(fs::exists(d / "bad" / "kinematics.json"));
 }

@@ -61,6 +61,21 @@ inline const std::filesystem::path kSynthDefault =
 inline const std::filesystem::path kRunDefault =
     std::filesystem::path(SAGITTA_BINARY_DIR) / "testdata" / "run_default";
 
+// An empty scratch directory SAGITTA_BINARY_DIR/<suite>/<name> (removed and made anew).
+inline std::filesystem::path ScratchDir(const std::string& suite, const std::string& name) {
+  const std::filesystem::path d = std::filesystem::path(SAGITTA_BINARY_DIR) / suite / name;
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+// Lines of a command's output (newline characters).
+inline int LineCount(const std::string& s) {
+  int n = 0;
+  for (char c : s) n += c == '\n';
+  return n;
+}
+
 // A whole file's bytes ("" if it cannot be read).
 inline std::string FileBytes(const std::filesystem::path& p) {
   std::ifstream in(p, std::ios::binary);

@@ -20,12 +20,6 @@ const fs::path kClip = fs::path(SAGITTA_BINARY_DIR) / "testdata/synth_default/cl
 
 fs::path Tmp(const std::string& name) { return fs::path(::testing::TempDir()) / name; }
 
-int Lines(const std::string& s) {
-  int n = 0;
-  for (char c : s) n += c == '\n';
-  return n;
-}
-
 // A clip drawn by ffmpeg's geq filter: `n` bright discs (radius 5 px) moving to the right.
 fs::path DiscClip(const std::string& name, int n) {
   std::string expr = "60";
@@ -92,7 +86,7 @@ TEST(TrackCli, UnreadableOrMissingFileIsBadInput) {
   EXPECT_THAT(r.output, HasSubstr("sagitta: error: "));
   r = RunSagitta("track /no/such/clip.mp4 --out " + Tmp("o2").string());
   EXPECT_EQ(r.code, 3) << r.output;
-  EXPECT_EQ(Lines(r.output), 1) << r.output;
+  EXPECT_EQ(sagitta::testing::LineCount(r.output), 1) << r.output;
   EXPECT_FALSE(fs::exists(Tmp("o2") / "landmarks_px.csv"));
 }
 
@@ -100,11 +94,11 @@ TEST(TrackCli, ClipWithoutMarkersOrWithThreeMarkersFails) {
   auto r = RunSagitta("track " + DiscClip("none.mp4", 0).string() + " --out " + Tmp("o3").string());
   EXPECT_EQ(r.code, 4) << r.output;
   EXPECT_THAT(r.output, HasSubstr("no markers found"));
-  EXPECT_EQ(Lines(r.output), 1) << r.output;
+  EXPECT_EQ(sagitta::testing::LineCount(r.output), 1) << r.output;
   r = RunSagitta("track " + DiscClip("three.mp4", 3).string() + " --out " + Tmp("o4").string());
   EXPECT_EQ(r.code, 4) << r.output;
   EXPECT_THAT(r.output, HasSubstr("found at most 3 moving markers"));
-  EXPECT_EQ(Lines(r.output), 1) << r.output;
+  EXPECT_EQ(sagitta::testing::LineCount(r.output), 1) << r.output;
   EXPECT_FALSE(fs::exists(Tmp("o4") / "landmarks_px.csv"));
 }
 
@@ -114,7 +108,7 @@ TEST(TrackCli, BadOptionsAreBadInput) {
                           " --threshold 300", " --marker color --hsv-low 1,2"}) {
     const auto r = RunSagitta(base + bad);
     EXPECT_EQ(r.code, 3) << bad << ": " << r.output;
-    EXPECT_EQ(Lines(r.output), 1) << bad << ": " << r.output;
+    EXPECT_EQ(sagitta::testing::LineCount(r.output), 1) << bad << ": " << r.output;
   }
   EXPECT_EQ(RunSagitta("track --out x").code, 2);  // VIDEO missing: usage error
 }

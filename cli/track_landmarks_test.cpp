@@ -21,18 +21,7 @@ namespace {
 namespace fs = std::filesystem;
 using testing::RunSagitta;
 
-fs::path Scratch(const std::string& name) {
-  const fs::path d = fs::path(SAGITTA_BINARY_DIR) / "landmarks_cli_test" / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-int Lines(const std::string& s) {
-  int n = 0;
-  for (char c : s) n += c == '\n';
-  return n;
-}
+fs::path Scratch(const std::string& name) { return testing::ScratchDir("landmarks_cli_test", name); }
 
 TEST(LandmarksCli, SetsThatCannotBeLabelledAreBadInput) {
   const fs::path d = Scratch("bad");
@@ -50,7 +39,7 @@ TEST(LandmarksCli, SetsThatCannotBeLabelledAreBadInput) {
     const auto r = RunSagitta(b.args);
     EXPECT_EQ(r.code, 3) << b.args << "\n" << r.output;
     EXPECT_NE(r.output.find(b.expect), std::string::npos) << r.output;
-    EXPECT_EQ(Lines(r.output), 1) << r.output;
+    EXPECT_EQ(testing::LineCount(r.output), 1) << r.output;
   }
   // Nothing written for the refused runs.
   for (const char* o : {"a", "b", "c", "d"}) EXPECT_FALSE(fs::exists(d / o)) << o;
