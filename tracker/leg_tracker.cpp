@@ -65,11 +65,10 @@ constexpr double kNearSwapMargin = 4.0;
 constexpr double kStreakCheckMinTravelPx = 3.0;
 constexpr double kStreakMaxAngleDeg = 35.0;
 // Extra markers (decoys) on the thigh, shank and pelvis: the condyle's process noise. A
-// marker-like blob that no landmark or decoy claims, inside the tracked markers' box grown by
-// kDecoyBoxMargin of its larger side, while every landmark is tracked, becomes a decoy (an
-// extra marker hidden at labelling); at most kMaxDecoys.
+// marker-like blob that no landmark or decoy claims, inside the tracked markers' BodyBox, while
+// every landmark is tracked, becomes a decoy (an extra marker hidden at labelling); at most
+// kMaxDecoys.
 constexpr double kDecoyAccelScale = 0.6;
-constexpr double kDecoyBoxMargin = 0.1;
 constexpr size_t kMaxDecoys = 8;
 // ... and only when at least kDecoyMinSeparationRadii marker radii from every landmark (not a
 // piece of a landmark's blob, not a highlight next to it). A decoy's assignment cost carries
@@ -406,18 +405,30 @@ void LegTracker::FlagNearSwaps(const std::array<int, kNumLandmarks>& assign,
     }
 }
 
+cv::Rect2d BodyBox(const std::array<cv::Point2d, kNumLandmarks>& p, const LandmarkSet& set) {
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  for (int i = 0; i < kNumLandmarks; ++i) {
+    if (!set[i]) continue;
+    x0 = std::min(x0, p[i].x), x1 = std::max(x1, p[i].x);
+    y0 = std::min(y0, p[i].y), y1 = std::max(y1, p[i].y);
+  }
+  SAGITTA_CHECK(x0 <= x1, "BodyBox of an empty landmark set");
+  const double grow = kBodyBoxMargin * std::max(x1 - x0, y1 - y0);
+  return {x0 - grow, y0 - grow, x1 - x0 + 2 * grow, y1 - y0 + 2 * grow};
+}
+
 void LegTracker::SpawnDecoys(const std::vector<const Blob*>& cand, const std::vector<double>& d2,
                              const Assignment& as, const StepResult& out) {
   // Only while every landmark is tracked: an unclaimed marker-like blob on the body then cannot
   // be a landmark coming back into view.
   const int n = kNumLandmarks, m = static_cast<int>(cand.size());
-  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300, area = 0, contrast = 0;
+  double area = 0, contrast = 0;
   int count = 0;
+  std::array<cv::Point2d, kNumLandmarks> p{};
   for (int i = 0; i < n; ++i) {
     if (!set_[i]) continue;
     if (out.points[i].status != MarkerStatus::kTracked) return;
-    const cv::Point2d p = out.points[i].p;
-    x0 = std::min(x0, p.x), x1 = std::max(x1, p.x), y0 = std::min(y0, p.y), y1 = std::max(y1, p.y);
+    p[i] = out.points[i].p;
     area += ref_area_[i];
     contrast += ref_contrast_[i];
     ++count;
@@ -425,8 +436,7 @@ void LegTracker::SpawnDecoys(const std::vector<const Blob*>& cand, const std::ve
   if (count == 0) return;
   area /= count;
   contrast /= count;
-  const double grow = kDecoyBoxMargin * std::max(x1 - x0, y1 - y0);
-  const cv::Rect2d box(x0 - grow, y0 - grow, x1 - x0 + 2 * grow, y1 - y0 + 2 * grow);
+  const cv::Rect2d box = BodyBox(p, set_);
   if (m == 0) return;
   SAGITTA_CHECK(d2.size() % static_cast<size_t>(m) == 0 && d2.size() / m >= static_cast<size_t>(n),
                 "decoy spawning: cost matrix of ", d2.size(), " for ", m, " candidates");

@@ -34,6 +34,13 @@ struct SearchWindow {
 inline constexpr std::array<std::array<int, 2>, 6> kSegments = {
     {{0, 1}, {1, 2}, {2, 3}, {3, 4}, {3, 5}, {4, 5}}};
 
+// Where extra markers on the body can be (a pelvis marker above the trochanter, a thigh or shank
+// cluster between joints; not another person's markers across the view): the box of the
+// landmarks' positions `p` (those in `set`) grown on every side by kBodyBoxMargin of its larger
+// side. The labelling's extras and the tracker's decoys both use it.
+inline constexpr double kBodyBoxMargin = 0.1;
+cv::Rect2d BodyBox(const std::array<cv::Point2d, kNumLandmarks>& p, const LandmarkSet& set);
+
 // Tracks the labelled markers (the six, or the subset in TrackOptions::landmarks: absent
 // landmarks are never searched, assigned or reported, and body-model checks apply to the
 // segments with both ends present) through a sequence of candidate sets (time increasing; the

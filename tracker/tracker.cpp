@@ -326,10 +326,6 @@ constexpr double kReviewUnlabelledMovingS = 0.5;
 // Initial velocities: the neighbouring frame's nearest blob within this factor of the marker's
 // area (either way).
 constexpr double kLabelAreaSpread = 3.0;
-// Extra markers: unlabelled moving blobs within the labelled markers' box grown by this
-// fraction of its larger side (a pelvis marker sits above the trochanter, a cluster between
-// joints; not the other person's markers across the view).
-constexpr double kExtraBoxMargin = 0.1;
 // White markers whose peaks reach this are saturated: retro-reflective (or overexposed).
 constexpr double kSaturatedPeak = 250.0;
 
@@ -557,18 +553,18 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
     }
 
     // Extra markers on the body: moving blobs of the labelling frame, not labelled, of about
-    // the markers' size, inside the labelled markers' box grown by kExtraBoxMargin of its size.
+    // the markers' size, inside the labelled markers' BodyBox (tracker/leg_tracker.h).
     std::vector<Blob> extras;
     {
-      double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300, area_sum = 0;
+      double area_sum = 0;
+      std::array<cv::Point2d, kNumLandmarks> centre{};
       for (int i = 0; i < kNumLandmarks; ++i) {
         if (!set[i]) continue;
-        x0 = std::min(x0, start[i].center.x), x1 = std::max(x1, start[i].center.x);
-        y0 = std::min(y0, start[i].center.y), y1 = std::max(y1, start[i].center.y);
+        centre[i] = start[i].center;
         area_sum += start[i].area_px;
       }
-      const double area = area_sum / n_set, grow = kExtraBoxMargin * std::max(x1 - x0, y1 - y0);
-      const cv::Rect2d box(x0 - grow, y0 - grow, x1 - x0 + 2 * grow, y1 - y0 + 2 * grow);
+      const double area = area_sum / n_set;
+      const cv::Rect2d box = BodyBox(centre, set);
       for (const Blob& b : buf[label_k].blobs) {
         bool labelled = false;
         for (int i = 0; i < kNumLandmarks; ++i) labelled |= set[i] && Dist(b.center, start[i].center) < 1e-9;
