@@ -9,6 +9,7 @@
 #include <Eigen/LU>
 
 #include "core/error.h"
+#include "core/statistics.h"
 #include "dynamics/newton_euler.h"
 #include "kinematics/spline.h"
 
@@ -19,11 +20,6 @@ using Eigen::VectorXd;
 
 Vec2 Perp(const Vec2& s) { return Vec2(-s.y(), s.x()); }
 Vec2 Rot(double phi, const Vec2& v) { return Eigen::Rotation2Dd(phi) * v; }
-
-double Median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
 
 // Piecewise-linear interpolation of frame samples at time t.
 double Lerp(const std::vector<double>& t, const std::vector<double>& v, double x) {
@@ -130,8 +126,8 @@ class ForwardModel {
         const Vec2 la = Rot(-a.angle, a.proximal - a.com), lb = Rot(-b.angle, a.proximal - b.com);
         ax.push_back(la.x()), ay.push_back(la.y()), bx.push_back(lb.x()), by.push_back(lb.y());
       }
-      sa_.emplace_back(Median(ax), Median(ay));
-      sb_.emplace_back(Median(bx), Median(by));
+      sa_.emplace_back(UpperMedian(ax), UpperMedian(ay));
+      sb_.emplace_back(UpperMedian(bx), UpperMedian(by));
     }
     top_ = nb_ - 1;
     {
@@ -141,7 +137,7 @@ class ForwardModel {
         const Vec2 l = Rot(-s.angle, s.proximal - s.com);
         x.push_back(l.x()), y.push_back(l.y());
       }
-      top_prox_ = Vec2(Median(x), Median(y));
+      top_prox_ = Vec2(UpperMedian(x), UpperMedian(y));
     }
     foot_guided_ = o.guided == GuidedSegment::kFoot;
     r_ = foot_guided_ ? 0 : nb_ - 1;

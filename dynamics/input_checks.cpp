@@ -8,16 +8,12 @@
 #include "core/error.h"
 #include "core/io.h"
 #include "core/record_checks.h"
+#include "core/statistics.h"
 
 namespace sagitta::dynamics {
 namespace {
 
 constexpr double kG = 9.81;
-
-double Median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
 
 // Nearest-row value of `col` at time t (NaN outside the table).
 double At(const std::vector<double>& time, const std::vector<double>& col, double t) {
@@ -57,7 +53,7 @@ std::vector<std::string> CheckForcesPlausible(const ForceRecord& f, const Kinema
     peak = std::max(peak, std::abs(f.fy_N[i]));
   }
   if (!contact.empty()) {
-    const double med = Median(contact);
+    const double med = UpperMedian(contact);
     if (med < 0) {
       throw InputError(Cat(f.source, ": column 'fy_N': negative in contact (median ", med,
                            " N): the vertical ground force on the foot is positive (lab y up); sign flipped?"));
@@ -113,7 +109,7 @@ std::vector<std::string> CheckForcesPlausible(const ForceRecord& f, const Kinema
       dist.push_back(cop < lo ? lo - cop : (cop > hi ? cop - hi : 0.0));
     }
     if (!dist.empty()) {
-      const double d = Median(dist);
+      const double d = UpperMedian(dist);
       if (d > 1.0) {
         throw InputError(Cat(f.source, ": column 'cop_x_m': the COP is ", d,
                              " m from the foot in contact (median): wrong --plate-offset, another trial, or not metres?"));

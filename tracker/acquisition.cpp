@@ -5,6 +5,7 @@
 #include <numeric>
 
 #include "core/error.h"
+#include "core/statistics.h"
 #include "tracker/leg_tracker.h"
 
 namespace sagitta {
@@ -87,8 +88,7 @@ std::optional<std::array<int, kNumLandmarks>> LabelSet(const std::vector<Blob>& 
   for (const Blob& x : b)
     if (!x.streak) areas.push_back(x.area_px);
   if (!areas.empty()) {
-    std::nth_element(areas.begin(), areas.begin() + areas.size() / 2, areas.end());
-    const double med = areas[areas.size() / 2];
+    const double med = UpperMedian(areas);
     for (const Blob& x : b)
       if (!x.streak && (x.area_px > th.max_area_spread * med || x.area_px < med / th.max_area_spread))
         return std::nullopt;
@@ -321,10 +321,6 @@ double Acquisition::NonRigidity(size_t k, const std::vector<Blob>& mk,
       record(p, seen);
     }
   }
-  auto median = [](std::vector<double> v) {
-    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-    return v[v.size() / 2];
-  };
   // Per segment: the median relative residual of its length about a straight line in time (an
   // image length drifts slowly with the walker's place in the view: perspective, lens
   // distortion; a non-rigid pair oscillates with the gait cycle).
@@ -339,7 +335,7 @@ double Acquisition::NonRigidity(size_t k, const std::vector<Blob>& mk,
     if (mean < 1.0) continue;
     std::vector<double> dev;
     for (const cv::Point2d& q : l) dev.push_back(std::abs(q.y - (icpt + slope * q.x)) / mean);
-    sum += median(dev);
+    sum += UpperMedian(dev);
   }
   return sum;
 }

@@ -7,6 +7,7 @@
 #include <opencv2/video/tracking.hpp>
 
 #include "core/error.h"
+#include "core/statistics.h"
 
 namespace sagitta {
 
@@ -21,10 +22,6 @@ namespace {
 constexpr int kGridCells = 4;
 // Corners whose displacements agree within this (work px) move together.
 constexpr double kAgreePx = 0.5;
-double Median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
 }  // namespace
 
 void CameraMotion::SetKey(cv::Point2d shift_from_first) {
@@ -88,7 +85,7 @@ void CameraMotion::Add(const cv::Mat& bgr, double t) {
       std::vector<double> gx, gy;
       for (size_t q = 0; q < dx.size(); ++q)
         if (agrees(q, best_k)) gx.push_back(dx[q]), gy.push_back(dy[q]);
-      d = cv::Point2d(Median(gx), Median(gy));
+      d = cv::Point2d(UpperMedian(gx), UpperMedian(gy));
     }
   }
   const cv::Point2d from_first = key_shift_ + d;

@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "core/error.h"
+#include "core/statistics.h"
 
 namespace sagitta {
 
@@ -165,9 +166,7 @@ bool FrameSampler::Next(cv::Mat& bgr, long long* frame_index, double* time_s) {
 
 void FrameSampler::FinishStats() {
   if (dts_.empty()) return;
-  std::vector<double> v = dts_;
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  stats_.median_dt_s = v[v.size() / 2];
+  stats_.median_dt_s = UpperMedian(dts_);
   stats_.min_dt_s = *std::min_element(dts_.begin(), dts_.end());
   stats_.max_dt_s = *std::max_element(dts_.begin(), dts_.end());
   // Variable frame rate: intervals that are neither ~P nor a whole multiple of it (a drop).
