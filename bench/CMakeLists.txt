@@ -20,3 +20,7 @@ set_target_properties(tracker_sweep_run PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PR
 add_executable(skin_artefact_compare_run skin_artefact_compare.cpp)
 target_link_libraries(skin_artefact_compare_run PRIVATE sagitta_pipeline)
 set_target_properties(skin_artefact_compare_run PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+# Why a sweep scene is not labelled: the true markers' blobs and the body rule that rejects them.
+add_executable(label_diagnose label_diagnose.cpp)
+target_link_libraries(label_diagnose PRIVATE sagitta_tracker)
+set_target_properties(label_diagnose PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <numeric>
 
 #include "core/error.h"
@@ -81,6 +82,15 @@ std::optional<std::array<int, kNumLandmarks>> LabelSet(const std::vector<Blob>& 
     const double hat = Dist(P(kS), P(kT));
     if (hat < th.min_trunk_to_thigh * thigh || hat > th.max_trunk_to_thigh * thigh) return std::nullopt;
   }
+  // Posture: the segments of the upper chain present lean from the vertical within bounds.
+  auto leans_within = [&](int top, int bottom, double max_deg) {
+    if (!set[top] || !set[bottom]) return true;
+    const cv::Point2d d = P(bottom) - P(top);  // y down: d.y > 0 by the vertical order
+    return std::abs(d.x) <= std::tan(max_deg * std::numbers::pi / 180.0) * d.y;
+  };
+  if (!leans_within(kS, kT, th.max_trunk_lean_deg) || !leans_within(kT, kC, th.max_thigh_lean_deg) ||
+      !leans_within(kC, kM, th.max_leg_lean_deg))
+    return std::nullopt;
   for (size_t k = 0; k < foot.size(); ++k)
     if (!set[kM] || leg <= 0 || Dist(b[idx[nu + k]].center, P(kM)) > th.foot_reach * leg) return std::nullopt;
   // Six markers of one kind: the discs (not streaks) within max_area_spread of their median area.
@@ -96,6 +106,10 @@ std::optional<std::array<int, kNumLandmarks>> LabelSet(const std::vector<Blob>& 
   if (foot.size() == 2) {
     const cv::Point2d f0 = b[idx[nu]].center, f1 = b[idx[nu + 1]].center;
     if (std::abs(f0.x - f1.x) < th.min_foot_dx * (thigh + leg)) return std::nullopt;
+    // Proportion: the foot's length against the leg's (a far-away set of blobs with a real
+    // foot under it has a leg many times too long).
+    const double foot_len = Dist(f0, f1);
+    if (foot_len < th.min_foot_to_leg * leg || foot_len > th.max_foot_to_leg * leg) return std::nullopt;
     // Of the two foot markers the posterior one (against the walking direction) is the heel.
     const bool first_is_posterior = right_to_left ? f0.x > f1.x : f0.x < f1.x;
     out[kH] = first_is_posterior ? idx[nu] : idx[nu + 1];
@@ -116,7 +130,9 @@ std::optional<std::array<int, kNumLandmarks>> LabelBody(const std::vector<Blob>&
 
 std::vector<std::array<int, kNumLandmarks>> LabelCandidates(const std::vector<Blob>& b,
                                                             const LandmarkSet& set, bool right_to_left,
-                                                            const AcquisitionThresholds& th) {
+                                                            const AcquisitionThresholds& th,
+                                                            std::vector<std::array<int, kNumLandmarks>>* others) {
+  if (others != nullptr) others->clear();
   const int need = LandmarkCount(set);
   if (need == 0 || static_cast<int>(b.size()) < need) return {};
   if (static_cast<int>(b.size()) == need) {
@@ -185,6 +201,14 @@ std::vector<std::array<int, kNumLandmarks>> LabelCandidates(const std::vector<Bl
   std::stable_sort(kept.begin(), kept.end(), [](const Fit* x, const Fit* y) { return x->length < y->length; });
   std::vector<std::array<int, kNumLandmarks>> out;
   for (const Fit* f : kept) out.push_back(f->label);
+  if (others != nullptr) {
+    // The rest, strongest first (for a caller that rejects the preferred ones).
+    std::vector<const Fit*> rest;
+    for (const Fit& f : fits)
+      if (std::find(kept.begin(), kept.end(), &f) == kept.end()) rest.push_back(&f);
+    std::stable_sort(rest.begin(), rest.end(), [](const Fit* x, const Fit* y) { return x->contrast > y->contrast; });
+    for (const Fit* f : rest) others->push_back(f->label);
+  }
   return out;
 }
 
@@ -279,9 +303,10 @@ bool Acquisition::DecideDirection() {
   return true;
 }
 
-double Acquisition::NonRigidity(size_t k, const std::vector<Blob>& mk,
-                                const std::array<int, kNumLandmarks>& label) const {
+LabelFollowUp Acquisition::FollowLabels(size_t k, const std::vector<Blob>& mk,
+                                        const std::array<int, kNumLandmarks>& label) const {
   std::array<std::vector<cv::Point2d>, kSegments.size()> len;  // (time, length)
+  std::array<int, 2> followed{0, 0}, frames{0, 0};  // per direction: confident marker-frames, frames
   double t_now = buf_[k].time_s;
   auto record = [&](const std::array<cv::Point2d, kNumLandmarks>& p, const std::array<bool, kNumLandmarks>& alive) {
     for (size_t s = 0; s < kSegments.size(); ++s)
@@ -319,12 +344,20 @@ double Acquisition::NonRigidity(size_t k, const std::vector<Blob>& mk,
                   r.points[i].confidence >= th_.rigidity_min_confidence;
       }
       record(p, seen);
+      const int d = dir > 0 ? 1 : 0;
+      ++frames[d];
+      for (int i = 0; i < kNumLandmarks; ++i) followed[d] += seen[i];
     }
   }
   // Per segment: the median relative residual of its length about a straight line in time (an
   // image length drifts slowly with the walker's place in the view: perspective, lens
   // distortion; a non-rigid pair oscillates with the gait cycle).
-  double sum = 0;
+  LabelFollowUp out;
+  const int n_set = LandmarkCount(set_);
+  for (int d = 0; d < 2; ++d)
+    if (frames[d] > 0)
+      out.followed_fraction = std::max(out.followed_fraction, followed[d] / static_cast<double>(frames[d] * n_set));
+  double& sum = out.non_rigidity;
   for (const std::vector<cv::Point2d>& l : len) {
     if (l.size() < 3) continue;
     double st = 0, sl = 0, stt = 0, stl = 0;
@@ -337,32 +370,51 @@ double Acquisition::NonRigidity(size_t k, const std::vector<Blob>& mk,
     for (const cv::Point2d& q : l) dev.push_back(std::abs(q.y - (icpt + slope * q.x)) / mean);
     sum += UpperMedian(dev);
   }
-  return sum;
+  return out;
 }
 
 std::optional<std::array<int, kNumLandmarks>> Acquisition::ChooseLabels(size_t k, const std::vector<Blob>& mk,
                                                                         bool* wait) const {
-  const auto c = LabelCandidates(mk, set_, rtl_, th_);
+  std::vector<std::array<int, kNumLandmarks>> rest;
+  const auto c = LabelCandidates(mk, set_, rtl_, th_, &rest);
   if (c.empty()) return std::nullopt;
-  // Rigidity needs the frames after k too: wait for them (unless the clip has ended).
-  if (c.size() > 1 && !clip_ended_ && buf_.back().time_s - buf_[k].time_s < th_.rigidity_wait_s) {
+  // Following the labels needs the frames after k too: wait for them (unless the clip has ended).
+  if (!clip_ended_ && buf_.back().time_s - buf_[k].time_s < th_.rigidity_wait_s) {
     *wait = true;
     return std::nullopt;
   }
-  if (c.size() == 1) return c.front();
+  // The most rigid candidate, and it must be confirmed: six blobs that fit the body in one frame
+  // by chance (texture, a passer's highlights) are not found again as a rigid body.
   size_t best = 0;
-  double best_v = 1e300;
+  LabelFollowUp best_f;
+  best_f.non_rigidity = 1e300;
   for (size_t i = 0; i < c.size(); ++i)
-    if (const double v = NonRigidity(k, mk, c[i]); v < best_v) { best_v = v; best = i; }
-  return c[best];
+    if (const LabelFollowUp f = FollowLabels(k, mk, c[i]); f.non_rigidity < best_f.non_rigidity) {
+      best_f = f;
+      best = i;
+    }
+  auto confirmed = [&](const LabelFollowUp& f) {
+    return f.followed_fraction >= th_.min_followed_fraction && f.non_rigidity <= th_.max_non_rigidity;
+  };
+  if (confirmed(best_f)) return c[best];
+  // The preferred ones are not confirmed: the next fits, strongest first, the first confirmed.
+  for (size_t i = 0; i < rest.size() && i < static_cast<size_t>(th_.max_unpreferred_tried); ++i)
+    if (confirmed(FollowLabels(k, mk, rest[i]))) return rest[i];
+  return std::nullopt;
 }
 
 void Acquisition::FindLabelFrame() {
   waiting_ = false;
+  // Frame k + 1's labelling is frame k's of the next step (each costs the candidates' follow-ups).
+  std::optional<std::array<int, kNumLandmarks>> next;
+  bool have_next = false;
   for (size_t k = label_checked_; k + 1 < buf_.size() && label_k_ < 0; ++k, label_checked_ = k) {
     const std::vector<Blob> mk = Moving(buf_[k].blobs), mn = Moving(buf_[k + 1].blobs);
     bool wait = false;
-    const auto a = ChooseLabels(k, mk, &wait), b = ChooseLabels(k + 1, mn, &wait);
+    const auto a = have_next ? next : ChooseLabels(k, mk, &wait);
+    const auto b = wait ? std::nullopt : ChooseLabels(k + 1, mn, &wait);
+    next = b;
+    have_next = !wait;
     waiting_ = wait;
     if (wait) break;  // frame k again once more frames have come
     if (!a || !b) continue;
@@ -389,8 +441,11 @@ void Acquisition::FindLabelFrame() {
 bool Acquisition::TryLabel(bool clip_ended) {
   if (label_k_ >= 0) return true;
   clip_ended_ = clip_ended;
+  // While a candidate labelling waits for the frames that confirm it, those frames add no
+  // statics: the walker's stance foot rests there (a slow walker's toe marker up to ~0.6 s) and
+  // would be taken for background under the labels being confirmed.
+  if (!waiting_) UpdateStatics(false);
   waiting_ = false;
-  UpdateStatics(false);
   if (!statics_done_) return false;
   // The direction is re-decided on the current window until the labels are set (a walker who
   // turned round, or one whose first frames only held a few markers).

@@ -67,6 +67,17 @@ struct AcquisitionThresholds {
   double min_thigh_to_leg = 0.6, max_thigh_to_leg = 1.6;
   double min_trunk_to_thigh = 0.3, max_trunk_to_thigh = 1.6;
   double min_foot_dx = 0.02;
+  // Upright gait seen from the side (rules of posture and proportion, not of this clip): each
+  // segment of the upper chain leans from the vertical by at most its max_*_lean_deg (trunk lean
+  // in walking and running stays within ~20 deg, thigh flexion / extension within ~60 deg, the
+  // shank's incline within ~70 deg at toe-off and in swing); the heel-metatarsal distance (the
+  // foot, ~0.35-0.45 of the shank in adults and children) within [min_foot_to_leg,
+  // max_foot_to_leg] of the leg's length. Without them any six blobs in vertical order pass
+  // when their spacing is proportioned, e.g. three highlights across the view plus a foot.
+  double max_trunk_lean_deg = 45.0;
+  double max_thigh_lean_deg = 75.0;
+  double max_leg_lean_deg = 80.0;
+  double min_foot_to_leg = 0.15, max_foot_to_leg = 0.8;
   // The six discs' areas within this factor of their median (one marker size; streaks apart).
   double max_area_spread = 4.0;
   // Extra markers on the body (pelvis, thigh and shank clusters) are as bright as the landmarks'
@@ -89,6 +100,22 @@ struct AcquisitionThresholds {
   double rigidity_window_s = 0.6;
   double rigidity_wait_s = 0.6;
   double rigidity_min_confidence = 0.6;
+  // Confirmation of every labelling (one candidate or several): followed over the frames within
+  // rigidity_window_s, in the better direction (a walker entering the view is followed forwards,
+  // one leaving it backwards) at least min_followed_fraction of the labelled marker-frames are
+  // tracked with rigidity_min_confidence, and the summed non-rigidity (above) is at most
+  // max_non_rigidity.
+  double min_followed_fraction = 0.25;
+  double max_non_rigidity = 0.5;
+  // When no preferred candidate is confirmed, this many of the other fits (strongest first) are
+  // followed too.
+  int max_unpreferred_tried = 8;
+};
+
+// A candidate labelling followed by the tracker over the frames around its frame.
+struct LabelFollowUp {
+  double followed_fraction = 0.0;  // confidently tracked marker-frames / all, better direction
+  double non_rigidity = 0.0;       // summed median relative residual of the segment lengths
 };
 
 // The blobs of `b` (exactly LandmarkCount(set) of them) in body order: entry i the index into
@@ -100,9 +127,11 @@ std::optional<std::array<int, kNumLandmarks>> LabelSet(const std::vector<Blob>& 
 
 // The subsets of the highest-contrast candidates that fit, equally strong and tall (see
 // AcquisitionThresholds::contrast_tie_fraction), shortest body-model segments first.
+// `others` (optional): the fits not among those, strongest first.
 std::vector<std::array<int, kNumLandmarks>> LabelCandidates(const std::vector<Blob>& b,
                                                             const LandmarkSet& set, bool right_to_left,
-                                                            const AcquisitionThresholds& th);
+                                                            const AcquisitionThresholds& th,
+                                                            std::vector<std::array<int, kNumLandmarks>>* others = nullptr);
 
 // The best-fitting subset of the highest-contrast candidates (extra blobs on the body, glints
 // and a second person's markers are left out; the first of LabelCandidates), or nothing.
@@ -151,9 +180,8 @@ class Acquisition {
   // *wait: several candidates and fewer than rigidity_window_s of frames after k yet.
   std::optional<std::array<int, kNumLandmarks>> ChooseLabels(size_t k, const std::vector<Blob>& mk,
                                                              bool* wait) const;
-  // Summed relative range of the body-model segment lengths, the labelled blobs followed over
-  // the frames within rigidity_window_s of frame k.
-  double NonRigidity(size_t k, const std::vector<Blob>& mk, const std::array<int, kNumLandmarks>& label) const;
+  // The labelled blobs followed over the frames within rigidity_window_s of frame k.
+  LabelFollowUp FollowLabels(size_t k, const std::vector<Blob>& mk, const std::array<int, kNumLandmarks>& label) const;
   void FindLabelFrame();
 
   AcquisitionThresholds th_;
