@@ -4,7 +4,7 @@
 // decode-only pass, and writes one table row per scene.
 //
 //   build/bench/tracker_sweep_run --first 1 --count 60 --work DIR --report docs/tracker_sweep.md
-//                 [--max-lead-in S] [--max-duration S] [--max-height PX] [--keep]
+//                 [--max-lead-in S] [--max-duration S] [--max-walk S] [--max-height PX] [--keep]
 //                 [--seeds A,B,...] [--reuse (keep and re-use rendered scenes)] [--track-args "OPTS"]
 //
 // A harness, not a Google Benchmark: it runs the product's executables like a user would.
@@ -56,7 +56,7 @@ std::string LastLine(const fs::path& p) {
 
 int main(int argc, char** argv) {
   int first = 1, count = 60, max_height = 2160;
-  double max_lead_in = 30.0, max_duration = 60.0;
+  double max_lead_in = 30.0, max_duration = 60.0, max_walk = 60.0;
   fs::path work = "tracker_sweep_work", report = "tracker_sweep.md";
   bool keep = false, reuse = false;
   std::string track_args;        // extra `sagitta track` options (e.g. to compare a non-default)
@@ -76,6 +76,7 @@ int main(int argc, char** argv) {
     else if (a == "--report") report = next();
     else if (a == "--max-lead-in") max_lead_in = std::stod(next());
     else if (a == "--max-duration") max_duration = std::stod(next());
+    else if (a == "--max-walk") max_walk = std::stod(next());
     else if (a == "--max-height") max_height = std::stoi(next());
     else if (a == "--keep") keep = true;
     else if (a == "--reuse") reuse = keep = true;
@@ -116,6 +117,7 @@ int main(int argc, char** argv) {
         << "|---|---|---|---|---|---|---|---|---|---|\n"
         << rows.str() << "\n"
         << which << " (caps: lead-in <= " << max_lead_in << " s, duration <= " << max_duration
+        << " s, walk after the lead-in <= " << max_walk
         << " s, height <= " << max_height << " px): " << pass << " of " << scored
         << " scored scenes meet every bar; median % tracked " << Fmt("%.1f", 100.0 * median) << "; render "
         << Fmt("%.0f", render_total) << " s, track " << Fmt("%.0f", track_total) << " s in total (wall).\n";
@@ -132,7 +134,8 @@ int main(int argc, char** argv) {
     int code = 0;
     const double render_s = rendered ? 0.0 :
         Run(exe + " synth --random-scene " + std::to_string(seed) + " --max-lead-in " + std::to_string(max_lead_in) +
-                " --max-duration " + std::to_string(max_duration) + " --max-height " + std::to_string(max_height) +
+                " --max-duration " + std::to_string(max_duration) + " --max-walk " + std::to_string(max_walk) +
+                " --max-height " + std::to_string(max_height) +
                 " --out " + dir.string() + " > " + (work / "synth.log").string() + " 2>&1",
             code);
     render_total += render_s;

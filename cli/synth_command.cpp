@@ -79,10 +79,13 @@ void AddSynthCommand(CLI::App& root) {
                 "Three more markers on the body (pelvis ASIS, mid-thigh, mid-shank), not in any truth file");
   auto* random = cmd->add_option("--random-scene", args->random_scene,
                                  "Draw every filming condition from this seed (domain randomisation, docs/synth.md "
-                                 "\"Random scenes\"); only --out, --max-lead-in, --max-duration, --max-height combine");
+                                 "\"Random scenes\"); only --out, --max-lead-in, --max-duration, --max-walk, --max-height combine");
   cmd->add_option("--max-lead-in", args->limits.max_lead_in_s, "--random-scene: cap on the lead-in, s")
       ->capture_default_str();
   cmd->add_option("--max-duration", args->limits.max_duration_s, "--random-scene: cut the clip at this length, s")
+      ->capture_default_str();
+  cmd->add_option("--max-walk", args->limits.max_walk_s,
+                  "--random-scene: cut the clip at this long after the lead-in, s")
       ->capture_default_str();
   cmd->add_option("--max-height", args->limits.max_height_px,
                   "--random-scene: draw no resolution taller than this (the next smaller one instead), px")
@@ -108,8 +111,9 @@ void AddSynthCommand(CLI::App& root) {
       }
     } else {
       if (args->print_scene) throw InputError("option --print-scene: only with --random-scene");
-      if (cmd->count("--max-lead-in") + cmd->count("--max-duration") + cmd->count("--max-height") > 0) {
-        throw InputError("options --max-lead-in, --max-duration, --max-height: only with --random-scene");
+      if (cmd->count("--max-lead-in") + cmd->count("--max-duration") + cmd->count("--max-walk") +
+              cmd->count("--max-height") > 0) {
+        throw InputError("options --max-lead-in, --max-duration, --max-walk, --max-height: only with --random-scene");
       }
       if (args->occlusion && args->no_occlusion) {
         throw InputError("options --occlusion and --no-occlusion: give at most one");

@@ -76,6 +76,8 @@ void RandomSceneLimits::Check() const {
   SAGITTA_CHECK_OPTION(std::isfinite(max_lead_in_s) && max_lead_in_s >= 0.0, "max-lead-in", max_lead_in_s, ">= 0 s");
   SAGITTA_CHECK_OPTION(std::isfinite(max_duration_s) && max_duration_s >= 0.5 && max_duration_s <= 60.0,
                        "max-duration", max_duration_s, "in [0.5, 60] s");
+  SAGITTA_CHECK_OPTION(std::isfinite(max_walk_s) && max_walk_s >= 0.5 && max_walk_s <= 60.0, "max-walk",
+                       max_walk_s, "in [0.5, 60] s");
   SAGITTA_CHECK_OPTION(max_height_px >= 480, "max-height", max_height_px, ">= 480 px");
 }
 
@@ -141,7 +143,7 @@ SynthOptions RandomSceneOptions(std::uint64_t seed, const RandomSceneLimits& lim
   const double centre_t = SynthScene::CentreTimeForLeadIn(o, cam);
   const double reach = 0.45 * o.subject_height_m / 1.56;
   const double full = centre_t + (half_view + reach) / o.speed_mps + 0.3;
-  o.duration_s = std::min({full, limits.max_duration_s, 60.0});
+  o.duration_s = std::min({full, limits.max_duration_s, o.lead_in_s + limits.max_walk_s, 60.0});
 
   // Distractors: the classic ball (half the scenes), a lamp, stickers, a reflective strip; on
   // the back wall (z = -2.5 m) within the part of it in view.
@@ -213,7 +215,7 @@ SynthOptions RandomSceneOptions(std::uint64_t seed, const RandomSceneLimits& lim
                                           {"shirt", p_shirt.name}, {"pants", p_pants.name}}
                          : nlohmann::json(nullptr);
   j["limits"] = {{"max_lead_in_s", limits.max_lead_in_s}, {"max_duration_s", limits.max_duration_s},
-                 {"max_height_px", limits.max_height_px}};
+                 {"max_walk_s", limits.max_walk_s}, {"max_height_px", limits.max_height_px}};
   o.scene = j;
   o.Check();
   return o;

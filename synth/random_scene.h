@@ -17,6 +17,9 @@ namespace sagitta::synth {
 struct RandomSceneLimits {
   double max_lead_in_s = 30.0;   // lead-in (empty scene before the subject enters) at most this
   double max_duration_s = 60.0;  // the clip is cut at this length (the walk is not changed)
+  // The clip is cut at this long after the lead-in (a harness capping the lead-in and the length
+  // keeps a walk in every clip: with --max-duration alone a long lead-in leaves none).
+  double max_walk_s = 60.0;
   int max_height_px = 2160;      // resolutions taller than this are not drawn
   void Check() const;
 };

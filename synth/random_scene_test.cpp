@@ -4,6 +4,8 @@
 // exposure's length and its intensity centroid at the frame-time (mid-exposure) position.
 #include "synth/random_scene.h"
 
+#include "core/error.h"
+
 #include <algorithm>
 #include <cmath>
 #include <iostream>
@@ -95,6 +97,20 @@ TEST(RandomScene, SameSeedSameSceneAndCapsAreHonoured) {
     EXPECT_EQ(a.marker, b.marker);
     EXPECT_EQ(a.speed_mps, b.speed_mps);
   }
+  // --max-walk: the clip ends at most that long after the (capped) lead-in, and is not cut
+  // shorter than that by it.
+  RandomSceneLimits walk;
+  walk.max_lead_in_s = 5.0;
+  walk.max_walk_s = 3.0;
+  for (std::uint64_t seed = 1; seed <= 50; ++seed) {
+    const SynthOptions a = RandomSceneOptions(seed), b = RandomSceneOptions(seed, walk);
+    EXPECT_LE(b.duration_s, b.lead_in_s + 3.0 + 1e-12);
+    if (a.duration_s < 60.0)  // the walk after the lead-in is the drawn one, up to the cap
+      EXPECT_NEAR(b.duration_s, std::min(a.duration_s - a.lead_in_s + b.lead_in_s, b.lead_in_s + 3.0), 1e-9)
+          << "seed " << seed;
+  }
+  walk.max_walk_s = 0.2;
+  EXPECT_THROW(walk.Check(), InputError);
 }
 
 TEST(RandomScene, TheScaledWalkHasTheDrawnHeightAndSpeed) {
