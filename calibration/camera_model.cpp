@@ -75,10 +75,13 @@ bool IsPlainValue(std::string_view v) {
 // OpenCV 4.6's FileStorage parser never returns on some malformed YAML (NUL bytes, a second
 // "%YAML" directive after "---", garbage after "---": each found by fuzz/calibration_fuzz), so it
 // only ever sees text of the shape OpenCV and sagitta write: "%YAML:1.0", "---", then lines of
-// "key: value" (indented by spaces), continuation lines of a list of numbers, comments and blank
-// lines, in printable ASCII. Anything else is refused, naming the line.
+// "key: value" (indented by spaces), continuation lines of a list of numbers inside a "[ ... ]"
+// opened by a value (a matrix's data), comments and blank lines, in printable ASCII. Anything else
+// is refused, naming the line. (Continuation lines after a value that is not an open list, e.g.
+// "co: d" then " 1" and "   -02", also made the parser loop forever: a later fuzz finding.)
 void CheckCalibrationYamlShape(const std::string& text, const fs::path& path) {
   std::size_t begin = 0;
+  bool list_open = false;  // a value opened "[" and no line has closed it yet
   for (int line = 1; begin < text.size(); ++line) {
     std::size_t end = text.find('\n', begin);
     if (end == std::string::npos) end = text.size();
@@ -114,8 +117,14 @@ void CheckCalibrationYamlShape(const std::string& text, const fs::path& path) {
       const std::size_t first = v.find_first_not_of(' ');
       v = first == std::string_view::npos ? std::string_view() : v.substr(first);
       if (!IsPlainValue(v)) refuse("a value OpenCV would not write");
+      if (list_open) refuse("a key inside an unclosed [ ] list");
+      list_open = !v.empty() && v.front() == '[' && v.find(']') == std::string_view::npos;
     } else if (indent == 0 || l.find_first_not_of("0123456789eE.+-, ]") != std::string_view::npos) {
       refuse("neither 'key: value' nor a continued list of numbers");
+    } else if (!list_open) {
+      refuse("a continued list of numbers outside a [ ] list");
+    } else if (l.find(']') != std::string_view::npos) {
+      list_open = false;
     }
   }
 }

@@ -448,6 +448,9 @@ TEST_F(BadInputCorpus, CalibrationFiles) {
       {"calibration: a second YAML directive on which OpenCV's parser never returned (a fuzz finding)",
        "track " + kClip.string() + " --calib " + (kBad / "calib_second_directive.yml").string() + " --out " + o.string(),
        3, {"calib_second_directive.yml:2:", "the second line must be ---"}, o, {}},
+      {"calibration: numbers continuing a value that is not a list, on which OpenCV's parser never returned (a fuzz finding)",
+       "track " + kClip.string() + " --calib " + (kBad / "calib_continued_scalar.yml").string() + " --out " + o.string(),
+       3, {"calib_continued_scalar.yml:4:", "outside a [ ] list"}, o, {}},
       {"calibration: no camera matrix", "track " + kClip.string() + " --calib " + (kBad / "calib_no_matrix.yml").string() +
                                             " --out " + o.string(), 3, {"calib_no_matrix.yml", "camera_matrix"}, o, {}},
       {"calibration: size of another camera", "track " + kClip.string() + " --calib " +
