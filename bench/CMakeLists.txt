@@ -24,3 +24,7 @@ set_target_properties(skin_artefact_compare_run PROPERTIES RUNTIME_OUTPUT_DIRECT
 add_executable(label_diagnose label_diagnose.cpp)
 target_link_libraries(label_diagnose PRIVATE sagitta_tracker)
 set_target_properties(label_diagnose PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+# Calibration of the tracker's confidence on tracked sweep scenes (docs/tracker_sweep.md).
+add_executable(confidence_calibration confidence_calibration.cpp)
+target_link_libraries(confidence_calibration PRIVATE sagitta_tracker)
+set_target_properties(confidence_calibration PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)

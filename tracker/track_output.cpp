@@ -13,6 +13,7 @@
 #include "core/io.h"
 #include "core/landmark_table.h"
 #include "core/video_encoder.h"
+#include "tracker/confidence.h"
 #include "tracker/leg_tracker.h"
 #include "tracker/tracker.h"
 
@@ -25,10 +26,12 @@ std::string FrameTag(const TrackedFrame& f) {
   return buf;
 }
 
+// `low`: TrackOptions::low_confidence, on the tracker's own score; reported confidences are
+// calibrated (tracker/confidence.h), so the bar is mapped the same way.
 cv::Scalar StatusColour(const TrackedPoint& p, double low) {
   if (p.status == MarkerStatus::kFilled) return {0, 220, 255};        // yellow
   if (p.status == MarkerStatus::kLost) return {0, 0, 255};            // red
-  if (p.confidence < low) return {0, 128, 255};                       // orange
+  if (p.confidence < CalibratedConfidence(low)) return {0, 128, 255};  // orange
   return {0, 220, 0};                                                 // green
 }
 

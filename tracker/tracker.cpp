@@ -12,6 +12,7 @@
 #include "core/landmark_table.h"
 #include "tracker/acquisition.h"
 #include "tracker/change_gate.h"
+#include "tracker/confidence.h"
 #include "tracker/leg_tracker.h"
 
 namespace sagitta {
@@ -379,7 +380,8 @@ void Judge(TrackResult* res) {
     else if (frac < kReviewTrackedFraction)
       worsen(TrackVerdict::kReview, what);
     if (span && csum / span < kReviewMeanConfidence)
-      worsen(TrackVerdict::kReview, Cat(name, " mean confidence ", std::lround(100 * csum / span) / 100.0));
+      worsen(TrackVerdict::kReview,
+             Cat(name, " mean tracking score ", std::lround(100 * csum / span) / 100.0, " (before calibration)"));
   }
   // A pass tracked over less than a gait cycle cannot be a walk across the view: markers found
   // and lost again (too small, too dim, too blurred for the detector), or a false labelling.
@@ -902,6 +904,23 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
     s.mean_confidence = cn ? csum / cn : 0.0;
   }
   Judge(&res);
+  // Reported confidence of a tracked marker-frame: the probability that it is within 1 px
+  // (tracker/confidence.h). The verdict above is on the tracker's own scores; filled frames keep
+  // theirs (gap-length based) and lost ones 0.
+  for (TrackedFrame& fr : res.frames)
+    for (TrackedPoint& p : fr.points)
+      if (p.status == MarkerStatus::kTracked) p.confidence = CalibratedConfidence(p.confidence);
+  for (int l = 0; l < kNumLandmarks; ++l) {
+    if (!set[l]) continue;
+    double csum = 0;
+    int cn = 0;
+    for (const TrackedFrame& fr : res.frames) {
+      if (fr.pass < 0 || fr.points[l].status == MarkerStatus::kLost) continue;
+      csum += fr.points[l].confidence;
+      ++cn;
+    }
+    res.summary[l].mean_confidence = cn ? csum / cn : 0.0;
+  }
   return res;
 }
 

@@ -138,7 +138,9 @@ const char* MarkerStatusName(MarkerStatus s);
 struct TrackedPoint {
   cv::Point2d p{std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
   MarkerStatus status = MarkerStatus::kLost;
-  double confidence = 0.0;  // 0..1; 0 when lost
+  // 0..1. Tracked: the probability of being within 1 px of the marker (calibrated on the sweep,
+  // tracker/confidence.h); filled: falls with the gap's length (<= 0.45); lost: 0.
+  double confidence = 0.0;
 };
 
 struct TrackedFrame {
