@@ -307,6 +307,12 @@ LabelFollowUp Acquisition::FollowLabels(size_t k, const std::vector<Blob>& mk,
                                         const std::array<int, kNumLandmarks>& label) const {
   std::array<std::vector<cv::Point2d>, kSegments.size()> len;  // (time, length)
   std::array<int, 2> followed{0, 0}, frames{0, 0};  // per direction: confident marker-frames, frames
+  // The trunk: the two highest upper-chain markers on the body, (time, x) while followed.
+  std::vector<int> trunk;
+  for (int i = 0; i <= kM && trunk.size() < 2; ++i)
+    if (set_[i]) trunk.push_back(i);
+  std::array<std::vector<cv::Point2d>, 2> trunk_x;
+  for (size_t j = 0; j < trunk.size(); ++j) trunk_x[j].emplace_back(0.0, mk[label[trunk[j]]].center.x);
   double t_now = buf_[k].time_s;
   auto record = [&](const std::array<cv::Point2d, kNumLandmarks>& p, const std::array<bool, kNumLandmarks>& alive) {
     for (size_t s = 0; s < kSegments.size(); ++s)
@@ -344,6 +350,8 @@ LabelFollowUp Acquisition::FollowLabels(size_t k, const std::vector<Blob>& mk,
                   r.points[i].confidence >= th_.rigidity_min_confidence;
       }
       record(p, seen);
+      for (size_t j = 0; j < trunk.size(); ++j)
+        if (seen[trunk[j]]) trunk_x[j].emplace_back(t_now - buf_[k].time_s, p[trunk[j]].x);
       const int d = dir > 0 ? 1 : 0;
       ++frames[d];
       for (int i = 0; i < kNumLandmarks; ++i) followed[d] += seen[i];
@@ -353,6 +361,19 @@ LabelFollowUp Acquisition::FollowLabels(size_t k, const std::vector<Blob>& mk,
   // image length drifts slowly with the walker's place in the view: perspective, lens
   // distortion; a non-rigid pair oscillates with the gait cycle).
   LabelFollowUp out;
+  double slope_sum = 0;
+  int slopes = 0;
+  for (const std::vector<cv::Point2d>& xs : trunk_x) {
+    if (xs.size() < 3) continue;
+    double st = 0, sx = 0, stt = 0, stx = 0;
+    for (const cv::Point2d& q : xs) st += q.x, sx += q.y, stt += q.x * q.x, stx += q.x * q.y;
+    const double nn = static_cast<double>(xs.size()), den = nn * stt - st * st;
+    if (std::abs(den) < 1e-12) continue;
+    slope_sum += (nn * stx - st * sx) / den;
+    ++slopes;
+    out.body_vx_samples += static_cast<int>(xs.size());
+  }
+  if (slopes > 0) out.body_vx_px_s = slope_sum / slopes;
   const int n_set = LandmarkCount(set_);
   for (int d = 0; d < 2; ++d)
     if (frames[d] > 0)
@@ -374,7 +395,9 @@ LabelFollowUp Acquisition::FollowLabels(size_t k, const std::vector<Blob>& mk,
 }
 
 std::optional<std::array<int, kNumLandmarks>> Acquisition::ChooseLabels(size_t k, const std::vector<Blob>& mk,
-                                                                        bool* wait) const {
+                                                                        bool* wait, double* vx, bool* flipped) const {
+  *vx = 0;
+  *flipped = false;
   std::vector<std::array<int, kNumLandmarks>> rest;
   const auto c = LabelCandidates(mk, set_, rtl_, th_, &rest);
   if (c.empty()) return std::nullopt;
@@ -396,10 +419,24 @@ std::optional<std::array<int, kNumLandmarks>> Acquisition::ChooseLabels(size_t k
   auto confirmed = [&](const LabelFollowUp& f) {
     return f.followed_fraction >= th_.min_followed_fraction && f.non_rigidity <= th_.max_non_rigidity;
   };
-  if (confirmed(best_f)) return c[best];
+  // The labelled body's own direction: heel and metatarsal exchanged when it contradicts rtl_.
+  const double frame_s = k + 1 < buf_.size() ? buf_[k + 1].time_s - buf_[k].time_s
+                                             : (k > 0 ? buf_[k].time_s - buf_[k - 1].time_s : 0.04);
+  auto directed = [&](std::array<int, kNumLandmarks> l, const LabelFollowUp& f) {
+    if (f.body_vx_samples >= th_.min_body_direction_samples &&
+        std::abs(f.body_vx_px_s) * frame_s >= th_.min_direction_px) {
+      *vx = f.body_vx_px_s;
+      if ((f.body_vx_px_s < 0) != rtl_) {
+        *flipped = true;
+        if (set_[kH] && set_[kMT]) std::swap(l[kH], l[kMT]);
+      }
+    }
+    return l;
+  };
+  if (confirmed(best_f)) return directed(c[best], best_f);
   // The preferred ones are not confirmed: the next fits, strongest first, the first confirmed.
   for (size_t i = 0; i < rest.size() && i < static_cast<size_t>(th_.max_unpreferred_tried); ++i)
-    if (confirmed(FollowLabels(k, mk, rest[i]))) return rest[i];
+    if (const LabelFollowUp f = FollowLabels(k, mk, rest[i]); confirmed(f)) return directed(rest[i], f);
   return std::nullopt;
 }
 
@@ -407,13 +444,21 @@ void Acquisition::FindLabelFrame() {
   waiting_ = false;
   // Frame k + 1's labelling is frame k's of the next step (each costs the candidates' follow-ups).
   std::optional<std::array<int, kNumLandmarks>> next;
-  bool have_next = false;
+  bool have_next = false, next_flip = false;
+  double next_vx = 0;
   for (size_t k = label_checked_; k + 1 < buf_.size() && label_k_ < 0; ++k, label_checked_ = k) {
     const std::vector<Blob> mk = Moving(buf_[k].blobs), mn = Moving(buf_[k + 1].blobs);
     bool wait = false;
-    const auto a = have_next ? next : ChooseLabels(k, mk, &wait);
-    const auto b = wait ? std::nullopt : ChooseLabels(k + 1, mn, &wait);
+    double vx_b = 0;
+    bool flip_b = false;
+    if (!have_next) next_flip = false, next_vx = 0;
+    const auto a = have_next ? next : ChooseLabels(k, mk, &wait, &next_vx, &next_flip);
+    const double vx_a = next_vx;
+    const bool flip_a = next_flip;
+    const auto b = wait ? std::nullopt : ChooseLabels(k + 1, mn, &wait, &vx_b, &flip_b);
     next = b;
+    next_vx = vx_b;
+    next_flip = flip_b;
     have_next = !wait;
     waiting_ = wait;
     if (wait) break;  // frame k again once more frames have come
@@ -434,6 +479,15 @@ void Acquisition::FindLabelFrame() {
     if (consistent) {
       label_k_ = static_cast<int>(k);
       label_idx_ = *a;
+      if (flip_a) {
+        rtl_ = !rtl_;
+        evidence_ = Cat("the labelled trunk markers move ", std::lround(10 * vx_a * (buf_[k + 1].time_s - buf_[k].time_s)) / 10.0,
+                        " px per frame in x (the mean shift of all moving markers, ", evidence_,
+                        ", says the other way: another person crossing)");
+      } else if (vx_a != 0) {
+        evidence_ += Cat("; the labelled trunk markers move ",
+                         std::lround(10 * vx_a * (buf_[k + 1].time_s - buf_[k].time_s)) / 10.0, " px per frame");
+      }
     }
   }
 }

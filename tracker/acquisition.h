@@ -110,12 +110,20 @@ struct AcquisitionThresholds {
   // When no preferred candidate is confirmed, this many of the other fits (strongest first) are
   // followed too.
   int max_unpreferred_tried = 8;
+  // The walking direction is the labelled body's own when its trunk markers were followed in at
+  // least this many samples and move at least min_direction_px per frame (else the moving blobs'
+  // mean shift, DecideDirection, stands).
+  int min_body_direction_samples = 6;
 };
 
 // A candidate labelling followed by the tracker over the frames around its frame.
 struct LabelFollowUp {
   double followed_fraction = 0.0;  // confidently tracked marker-frames / all, better direction
   double non_rigidity = 0.0;       // summed median relative residual of the segment lengths
+  // The labelled trunk's own horizontal velocity (image x, px/s; the mean slope of x(t) of the
+  // two highest upper-chain markers while confidently followed), and its sample count.
+  double body_vx_px_s = 0.0;
+  int body_vx_samples = 0;
 };
 
 // The blobs of `b` (exactly LandmarkCount(set) of them) in body order: entry i the index into
@@ -176,10 +184,13 @@ class Acquisition {
 
  private:
   std::vector<Blob> Moving(const std::vector<Blob>& blobs) const;
-  // The labelling of frame k's moving blobs `mk` (LabelCandidates; the most rigid of several).
-  // *wait: several candidates and fewer than rigidity_window_s of frames after k yet.
+  // The labelling of frame k's moving blobs `mk` (LabelCandidates; the most rigid of several,
+  // confirmed). *wait: fewer than rigidity_wait_s of frames after k yet. *vx: the labelled
+  // body's own velocity (px/s, 0 when not measured); when its sign contradicts the walking
+  // direction decided from all moving blobs (a passer walking the other way can outweigh the
+  // walker), heel and metatarsal are exchanged and *flipped set.
   std::optional<std::array<int, kNumLandmarks>> ChooseLabels(size_t k, const std::vector<Blob>& mk,
-                                                             bool* wait) const;
+                                                             bool* wait, double* vx, bool* flipped) const;
   // The labelled blobs followed over the frames within rigidity_window_s of frame k.
   LabelFollowUp FollowLabels(size_t k, const std::vector<Blob>& mk, const std::array<int, kNumLandmarks>& label) const;
   void FindLabelFrame();

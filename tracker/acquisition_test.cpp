@@ -151,5 +151,26 @@ TEST(Acquisition, WithoutTheConfirmationTheChanceSetIsLabelled) {
   for (int i = 0; i < kNumLandmarks; ++i) EXPECT_LT(cv::norm(l[i].center - chance[i].center), 1e-6) << i;
 }
 
+TEST(Acquisition, TheWalkersOwnMotionDecidesTheDirectionOverAPasser) {
+  // The walker (left to right, 2 px per frame) and, behind, a row of ten highlights moving the
+  // other way at 3 px per frame (a second person crossing): the moving blobs' mean shift says
+  // right to left. The labelled trunk's own motion decides: left to right, the heel the posterior
+  // foot marker (smaller x).
+  Clip clip = MakeClip(60, 0, 1000);
+  for (FrameDetections& f : clip.frames)
+    for (int j = 0; j < 10; ++j) f.blobs.push_back(At({620 - 40.0 * j - 3.0 * f.frame, 40}, 120));
+  Acquisition acq(AcquisitionThresholds{}, cv::Size(640, 480));
+  std::vector<FrameDetections> evicted;
+  for (const FrameDetections& f : clip.frames) {
+    acq.Add(f, &evicted);
+    if (acq.TryLabel()) break;
+  }
+  ASSERT_TRUE(acq.labelled());
+  EXPECT_FALSE(acq.right_to_left()) << acq.direction_evidence();
+  EXPECT_NE(acq.direction_evidence().find("says the other way"), std::string::npos) << acq.direction_evidence();
+  const std::array<Blob, kNumLandmarks> l = acq.LabelledBlobs();
+  EXPECT_LT(l[4].center.x, l[5].center.x);  // heel behind the metatarsal
+}
+
 }  // namespace
 }  // namespace sagitta
