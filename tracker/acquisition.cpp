@@ -304,7 +304,7 @@ bool Acquisition::DecideDirection() {
 }
 
 LabelFollowUp Acquisition::FollowLabels(size_t k, const std::vector<Blob>& mk,
-                                        const std::array<int, kNumLandmarks>& label) const {
+                                        const std::array<int, kNumLandmarks>& label, bool both) const {
   std::array<std::vector<cv::Point2d>, kSegments.size()> len;  // (time, length)
   std::array<int, 2> followed{0, 0}, frames{0, 0};  // per direction: confident marker-frames, frames
   // The trunk: the two highest upper-chain markers on the body, (time, x) while followed.
@@ -333,7 +333,11 @@ LabelFollowUp Acquisition::FollowLabels(size_t k, const std::vector<Blob>& mk,
   std::array<Blob, kNumLandmarks> start;
   for (int i = 0; i < kNumLandmarks; ++i)
     if (set_[i]) start[i] = mk[label[i]];
-  for (int dir : {-1, 1}) {
+  const int n_set = LandmarkCount(set_);
+  for (int dir : {1, -1}) {
+    if (!both && dir < 0 && frames[1] > 0 &&
+        followed[1] >= th_.min_followed_fraction * static_cast<double>(frames[1] * n_set))
+      break;  // confirmed forwards
     LegTracker leg(o, start, dir * buf_[k].time_s, {}, statics_, 0.0);
     for (long long kk = static_cast<long long>(k) + dir;
          kk >= 0 && kk < static_cast<long long>(buf_.size()) &&
@@ -374,7 +378,6 @@ LabelFollowUp Acquisition::FollowLabels(size_t k, const std::vector<Blob>& mk,
     out.body_vx_samples += static_cast<int>(xs.size());
   }
   if (slopes > 0) out.body_vx_px_s = slope_sum / slopes;
-  const int n_set = LandmarkCount(set_);
   for (int d = 0; d < 2; ++d)
     if (frames[d] > 0)
       out.followed_fraction = std::max(out.followed_fraction, followed[d] / static_cast<double>(frames[d] * n_set));
@@ -412,7 +415,7 @@ std::optional<std::array<int, kNumLandmarks>> Acquisition::ChooseLabels(size_t k
   LabelFollowUp best_f;
   best_f.non_rigidity = 1e300;
   for (size_t i = 0; i < c.size(); ++i)
-    if (const LabelFollowUp f = FollowLabels(k, mk, c[i]); f.non_rigidity < best_f.non_rigidity) {
+    if (const LabelFollowUp f = FollowLabels(k, mk, c[i], c.size() > 1); f.non_rigidity < best_f.non_rigidity) {
       best_f = f;
       best = i;
     }
@@ -436,7 +439,7 @@ std::optional<std::array<int, kNumLandmarks>> Acquisition::ChooseLabels(size_t k
   if (confirmed(best_f)) return directed(c[best], best_f);
   // The preferred ones are not confirmed: the next fits, strongest first, the first confirmed.
   for (size_t i = 0; i < rest.size() && i < static_cast<size_t>(th_.max_unpreferred_tried); ++i)
-    if (const LabelFollowUp f = FollowLabels(k, mk, rest[i]); confirmed(f)) return directed(rest[i], f);
+    if (const LabelFollowUp f = FollowLabels(k, mk, rest[i], false); confirmed(f)) return directed(rest[i], f);
   return std::nullopt;
 }
 

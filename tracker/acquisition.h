@@ -192,7 +192,10 @@ class Acquisition {
   std::optional<std::array<int, kNumLandmarks>> ChooseLabels(size_t k, const std::vector<Blob>& mk,
                                                              bool* wait, double* vx, bool* flipped) const;
   // The labelled blobs followed over the frames within rigidity_window_s of frame k.
-  LabelFollowUp FollowLabels(size_t k, const std::vector<Blob>& mk, const std::array<int, kNumLandmarks>& label) const;
+  // `both`: follow both ways (to rank candidates by rigidity); else forwards, and backwards only
+  // when forwards does not confirm the labelling (a walker leaving the view).
+  LabelFollowUp FollowLabels(size_t k, const std::vector<Blob>& mk, const std::array<int, kNumLandmarks>& label,
+                             bool both = true) const;
   void FindLabelFrame();
 
   AcquisitionThresholds th_;
