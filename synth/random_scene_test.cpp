@@ -105,9 +105,10 @@ TEST(RandomScene, SameSeedSameSceneAndCapsAreHonoured) {
   for (std::uint64_t seed = 1; seed <= 50; ++seed) {
     const SynthOptions a = RandomSceneOptions(seed), b = RandomSceneOptions(seed, walk);
     EXPECT_LE(b.duration_s, b.lead_in_s + 3.0 + 1e-12);
-    if (a.duration_s < 60.0)  // the walk after the lead-in is the drawn one, up to the cap
+    if (a.duration_s < 60.0) {  // the walk after the lead-in is the drawn one, up to the cap
       EXPECT_NEAR(b.duration_s, std::min(a.duration_s - a.lead_in_s + b.lead_in_s, b.lead_in_s + 3.0), 1e-9)
           << "seed " << seed;
+    }
   }
   walk.max_walk_s = 0.2;
   EXPECT_THROW(walk.Check(), InputError);
