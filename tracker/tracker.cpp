@@ -883,6 +883,13 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
   }
 
   FillGaps(&res.frames, opt.max_gap_frames, set);
+  Judge(&res);
+  // Reported confidence of a tracked marker-frame: the probability that it is within 1 px
+  // (tracker/confidence.h). The verdict above is on the tracker's own scores; filled frames keep
+  // theirs (gap-length based) and lost ones 0.
+  for (TrackedFrame& fr : res.frames)
+    for (TrackedPoint& p : fr.points)
+      if (p.status == MarkerStatus::kTracked) p.confidence = CalibratedConfidence(p.confidence);
   double nf = 0;
   for (const TrackedFrame& fr : res.frames) nf += fr.pass >= 0;
   for (int l = 0; l < kNumLandmarks; ++l) {
@@ -902,24 +909,6 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
     s.filled_fraction /= std::max(nf, 1.0);
     s.lost_fraction /= std::max(nf, 1.0);
     s.mean_confidence = cn ? csum / cn : 0.0;
-  }
-  Judge(&res);
-  // Reported confidence of a tracked marker-frame: the probability that it is within 1 px
-  // (tracker/confidence.h). The verdict above is on the tracker's own scores; filled frames keep
-  // theirs (gap-length based) and lost ones 0.
-  for (TrackedFrame& fr : res.frames)
-    for (TrackedPoint& p : fr.points)
-      if (p.status == MarkerStatus::kTracked) p.confidence = CalibratedConfidence(p.confidence);
-  for (int l = 0; l < kNumLandmarks; ++l) {
-    if (!set[l]) continue;
-    double csum = 0;
-    int cn = 0;
-    for (const TrackedFrame& fr : res.frames) {
-      if (fr.pass < 0 || fr.points[l].status == MarkerStatus::kLost) continue;
-      csum += fr.points[l].confidence;
-      ++cn;
-    }
-    res.summary[l].mean_confidence = cn ? csum / cn : 0.0;
   }
   return res;
 }
