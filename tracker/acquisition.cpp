@@ -16,6 +16,20 @@ constexpr int kS = 0, kT = 1, kC = 2, kM = 3, kH = 4, kMT = 5;
 
 double Dist(const cv::Point2d& a, const cv::Point2d& b) { return std::hypot(a.x - b.x, a.y - b.y); }
 
+// Least-squares line y = intercept + slope x through points (x, y); no slope (nullopt) when
+// the x values do not spread.
+struct Line {
+  double slope, intercept;
+};
+std::optional<Line> FitLine(const std::vector<cv::Point2d>& pts) {
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (const cv::Point2d& q : pts) sx += q.x, sy += q.y, sxx += q.x * q.x, sxy += q.x * q.y;
+  const double n = static_cast<double>(pts.size()), den = n * sxx - sx * sx;
+  if (!(std::abs(den) > 1e-12)) return std::nullopt;
+  const double slope = (n * sxy - sx * sy) / den;
+  return Line{slope, (sy - slope * sx) / n};
+}
+
 }  // namespace
 
 std::vector<cv::Point2d> FindStaticBlobs(const std::deque<FrameDetections>& buf, size_t first,
@@ -369,11 +383,9 @@ LabelFollowUp Acquisition::FollowLabels(size_t k, const std::vector<Blob>& mk,
   int slopes = 0;
   for (const std::vector<cv::Point2d>& xs : trunk_x) {
     if (xs.size() < 3) continue;
-    double st = 0, sx = 0, stt = 0, stx = 0;
-    for (const cv::Point2d& q : xs) st += q.x, sx += q.y, stt += q.x * q.x, stx += q.x * q.y;
-    const double nn = static_cast<double>(xs.size()), den = nn * stt - st * st;
-    if (std::abs(den) < 1e-12) continue;
-    slope_sum += (nn * stx - st * sx) / den;
+    const std::optional<Line> line = FitLine(xs);
+    if (!line) continue;
+    slope_sum += line->slope;
     ++slopes;
     out.body_vx_samples += static_cast<int>(xs.size());
   }
@@ -384,14 +396,13 @@ LabelFollowUp Acquisition::FollowLabels(size_t k, const std::vector<Blob>& mk,
   double& sum = out.non_rigidity;
   for (const std::vector<cv::Point2d>& l : len) {
     if (l.size() < 3) continue;
-    double st = 0, sl = 0, stt = 0, stl = 0;
-    for (const cv::Point2d& q : l) st += q.x, sl += q.y, stt += q.x * q.x, stl += q.x * q.y;
-    const double nn = static_cast<double>(l.size()), den = nn * stt - st * st;
-    const double slope = std::abs(den) > 1e-12 ? (nn * stl - st * sl) / den : 0.0, icpt = (sl - slope * st) / nn;
-    const double mean = sl / nn;
+    double mean = 0;
+    for (const cv::Point2d& q : l) mean += q.y;
+    mean /= static_cast<double>(l.size());
     if (mean < 1.0) continue;
+    const Line line = FitLine(l).value_or(Line{0.0, mean});
     std::vector<double> dev;
-    for (const cv::Point2d& q : l) dev.push_back(std::abs(q.y - (icpt + slope * q.x)) / mean);
+    for (const cv::Point2d& q : l) dev.push_back(std::abs(q.y - (line.intercept + line.slope * q.x)) / mean);
     sum += UpperMedian(dev);
   }
   return out;
