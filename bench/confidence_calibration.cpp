@@ -14,39 +14,17 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <map>
-#include <sstream>
 #include <string>
 #include <vector>
 
+#include "core/csv.h"
+#include "core/landmarks.h"
 #include "tracker/confidence.h"
 
 namespace fs = std::filesystem;
 
 namespace {
-
-using Row = std::map<std::string, std::string>;
-
-std::vector<Row> ReadCsv(const fs::path& p) {
-  std::ifstream in(p);
-  std::string line;
-  std::vector<std::string> head;
-  std::vector<Row> rows;
-  if (!std::getline(in, line)) return rows;
-  {
-    std::stringstream s(line);
-    for (std::string c; std::getline(s, c, ',');) head.push_back(c);
-  }
-  while (std::getline(in, line)) {
-    std::stringstream s(line);
-    Row r;
-    size_t i = 0;
-    for (std::string c; std::getline(s, c, ',') && i < head.size(); ++i) r[head[i]] = c;
-    rows.push_back(std::move(r));
-  }
-  return rows;
-}
 
 struct Sample {
   double confidence;
@@ -54,22 +32,25 @@ struct Sample {
 };
 
 std::vector<Sample> Collect(const std::vector<std::string>& dirs) {
-  const char* names[] = {"shoulder", "trochanter", "condyle", "malleolus", "heel", "metatarsal"};
+  sagitta::CsvReadOptions read;
+  read.require_frame = true;
   std::vector<Sample> out;
   for (const std::string& d : dirs) {
     const fs::path track = fs::path(d) / "landmarks_px.csv", truth = fs::path(d).parent_path() / "truth_px.csv";
     if (!fs::exists(track) || !fs::exists(truth)) continue;
-    std::map<long long, Row> t;
-    for (Row& r : ReadCsv(truth)) t[std::stoll(r["frame"])] = std::move(r);
-    for (Row& r : ReadCsv(track)) {
-      const auto it = t.find(std::stoll(r["frame"]));
-      if (it == t.end()) continue;
-      for (const char* n : names) {
-        const std::string l(n);
-        if (r[l + "_status"] != "tracked") continue;
-        const double dx = std::stod(r[l + "_x_px"]) - std::stod(it->second[l + "_x_px"]);
-        const double dy = std::stod(r[l + "_y_px"]) - std::stod(it->second[l + "_y_px"]);
-        out.push_back({std::stod(r[l + "_confidence"]), std::hypot(dx, dy) <= 1.0});
+    const sagitta::TimeSeries k = sagitta::ReadTimeSeriesCsv(track, read), t = sagitta::ReadTimeSeriesCsv(truth, read);
+    std::map<long long, std::size_t> truth_row;
+    for (std::size_t r = 0; r < t.rows(); ++r) truth_row[t.frame()[r]] = r;
+    for (const sagitta::Landmark l : sagitta::kAllLandmarks) {
+      const std::string n(sagitta::LandmarkName(l));
+      if (!k.Has(n + "_status")) continue;
+      const auto& status = k.TextColumn(n + "_status");
+      const auto &x = k.Column(n + "_x_px"), &y = k.Column(n + "_y_px"), &c = k.Column(n + "_confidence");
+      const auto &tx = t.Column(n + "_x_px"), &ty = t.Column(n + "_y_px");
+      for (std::size_t r = 0; r < k.rows(); ++r) {
+        const auto it = truth_row.find(k.frame()[r]);
+        if (it == truth_row.end() || status[r] != "tracked") continue;
+        out.push_back({c[r], std::hypot(x[r] - tx[it->second], y[r] - ty[it->second]) <= 1.0});
       }
     }
   }
@@ -93,7 +74,13 @@ int main(int argc, char** argv) {
     struct Block { double sum, n, lo, hi; };
     std::vector<Block> b;
     for (const Sample& x : s) {
-      b.push_back({x.within_1px ? 1.0 : 0.0, 1.0, x.confidence, x.confidence});
+      // Equal confidences are one block from the start (the fit must not depend on their order).
+      if (!b.empty() && b.back().hi == x.confidence) {
+        b.back().sum += x.within_1px ? 1.0 : 0.0;
+        b.back().n += 1;
+      } else {
+        b.push_back({x.within_1px ? 1.0 : 0.0, 1.0, x.confidence, x.confidence});
+      }
       while (b.size() > 1 && b[b.size() - 2].sum / b[b.size() - 2].n >= b.back().sum / b.back().n) {
         Block& p = b[b.size() - 2];
         p.sum += b.back().sum;

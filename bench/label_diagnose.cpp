@@ -4,15 +4,14 @@
 // rule rejects the true six (each rule relaxed in turn).
 //   label_diagnose SCENE_DIR [STEP]
 #include <cmath>
-#include <fstream>
 #include <iostream>
 #include <map>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include <opencv2/videoio.hpp>
 
+#include "core/csv.h"
 #include "core/landmarks.h"
 #include "tracker/acquisition.h"
 #include "tracker/blob_detector.h"
@@ -23,21 +22,14 @@ int main(int argc, char** argv) {
   if (argc < 2) { std::cerr << "label_diagnose SCENE_DIR [STEP]\n"; return 2; }
   const std::string dir = argv[1];
   const int step = argc > 2 ? std::stoi(argv[2]) : 10;
-  std::ifstream in(dir + "/truth_px.csv");
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> head;
-  { std::stringstream s(line); for (std::string c; std::getline(s, c, ',');) head.push_back(c); }
-  std::map<std::string, int> col;
-  for (size_t i = 0; i < head.size(); ++i) col[head[i]] = static_cast<int>(i);
-  std::map<long long, std::vector<double>> truth;
-  while (std::getline(in, line)) {
-    std::vector<double> v;
-    std::stringstream s(line);
-    for (std::string c; std::getline(s, c, ',');) v.push_back(c.empty() ? NAN : std::stod(c));
-    truth[static_cast<long long>(v[0])] = v;
-  }
-  const char* names[] = {"shoulder", "trochanter", "condyle", "malleolus", "heel", "metatarsal"};
+  CsvReadOptions read;
+  read.require_frame = true;
+  const TimeSeries truth = ReadTimeSeriesCsv(dir + "/truth_px.csv", read);
+  std::map<long long, std::size_t> truth_row;
+  for (std::size_t r = 0; r < truth.rows(); ++r) truth_row[truth.frame()[r]] = r;
+  auto at = [&](std::string_view landmark, const char* field, std::size_t r) {
+    return truth.Column(std::string(landmark) + field)[r];
+  };
   cv::VideoCapture cap(dir + "/clip.mp4", cv::CAP_FFMPEG);
   cv::Mat bgr;
   std::vector<std::pair<const char*, BlobDetector>> dets;
@@ -56,22 +48,23 @@ int main(int argc, char** argv) {
         level[d] = std::max(20.0, 8.0 * noise);
         std::cout << dets[d].first << ": noise " << noise << " level " << level[d] << "\n";
       }
-    if (f % step != 0 || !truth.count(f)) continue;
-    const std::vector<double>& t = truth[f];
+    const auto row = truth_row.find(f);
+    if (f % step != 0 || row == truth_row.end()) continue;
+    const std::size_t tr = row->second;
     bool all = true;
-    for (const char* n : names) all &= t[col[std::string(n) + "_visible"]] > 0.5;
+    for (const Landmark l : kAllLandmarks) all &= at(LandmarkName(l), "_visible", tr) > 0.5;
     if (!all) continue;
     for (size_t d = 0; d < dets.size(); ++d) {
       std::vector<Blob> blobs;
       dets[d].second.Detect(bgr, cv::Rect(0, 0, bgr.cols, bgr.rows), &blobs, level[d], true);
-      std::vector<double> contrasts;
       double strongest = 0;
       for (const Blob& b : blobs) strongest = std::max(strongest, b.contrast);
       std::cout << "frame " << f << " " << dets[d].first << ": " << blobs.size() << " blobs, strongest " << strongest << "\n";
       std::vector<Blob> six;
       bool found = true;
-      for (const char* n : names) {
-        const cv::Point2d p(t[col[std::string(n) + "_x_px"]], t[col[std::string(n) + "_y_px"]]);
+      for (const Landmark l : kAllLandmarks) {
+        const std::string_view n = LandmarkName(l);
+        const cv::Point2d p(at(n, "_x_px", tr), at(n, "_y_px", tr));
         int best = -1;
         double bd = 1e9;
         for (int j = 0; j < static_cast<int>(blobs.size()); ++j) {

@@ -11,7 +11,9 @@ namespace {
 
 // Knots {raw, P(within 1 px)}, raw every 0.1. Fitted 22 Dec 2026 (bench/confidence_calibration
 // fit) on the 8,655 tracked marker-frames of sweep seeds 1-30 (docs/tracker_sweep.md: lead-in
-// <= 2 s, 4 s of walk, <= 1080p); checked on seeds 31-60 (6,503 marker-frames). The top is
+// <= 2 s, 4 s of walk, <= 1080p); checked on seeds 31-60 (6,503 marker-frames). (The tool
+// now pools equal scores before the fit, so its result no longer depends on the order of the
+// marker-frames; refitted so, the knots move by at most 0.014, at raw 0.1.) The top is
 // nearly flat: above raw 0.7 the tracker's own measure no longer tells marker-frames apart.
 constexpr std::array<std::array<double, 2>, 11> kKnots = {{{0.0, 0.000},
                                                            {0.1, 0.284},
