@@ -408,10 +408,8 @@ LabelFollowUp Acquisition::FollowLabels(size_t k, const std::vector<Blob>& mk,
   return out;
 }
 
-std::optional<std::array<int, kNumLandmarks>> Acquisition::ChooseLabels(size_t k, const std::vector<Blob>& mk,
-                                                                        bool* wait, double* vx, bool* flipped) const {
-  *vx = 0;
-  *flipped = false;
+std::optional<Acquisition::Labelling> Acquisition::ChooseLabels(size_t k, const std::vector<Blob>& mk,
+                                                                bool* wait) const {
   std::vector<std::array<int, kNumLandmarks>> rest;
   const auto c = LabelCandidates(mk, set_, rtl_, th_, &rest);
   if (c.empty()) return std::nullopt;
@@ -436,13 +434,14 @@ std::optional<std::array<int, kNumLandmarks>> Acquisition::ChooseLabels(size_t k
   // The labelled body's own direction: heel and metatarsal exchanged when it contradicts rtl_.
   const double frame_s = k + 1 < buf_.size() ? buf_[k + 1].time_s - buf_[k].time_s
                                              : (k > 0 ? buf_[k].time_s - buf_[k - 1].time_s : 0.04);
-  auto directed = [&](std::array<int, kNumLandmarks> l, const LabelFollowUp& f) {
+  auto directed = [&](const std::array<int, kNumLandmarks>& label, const LabelFollowUp& f) {
+    Labelling l{label};
     if (f.body_vx_samples >= th_.min_body_direction_samples &&
         std::abs(f.body_vx_px_s) * frame_s >= th_.min_direction_px) {
-      *vx = f.body_vx_px_s;
+      l.vx_px_s = f.body_vx_px_s;
       if ((f.body_vx_px_s < 0) != rtl_) {
-        *flipped = true;
-        if (set_[kH] && set_[kMT]) std::swap(l[kH], l[kMT]);
+        l.flipped = true;
+        if (set_[kH] && set_[kMT]) std::swap(l.label[kH], l.label[kMT]);
       }
     }
     return l;
@@ -457,22 +456,14 @@ std::optional<std::array<int, kNumLandmarks>> Acquisition::ChooseLabels(size_t k
 void Acquisition::FindLabelFrame() {
   waiting_ = false;
   // Frame k + 1's labelling is frame k's of the next step (each costs the candidates' follow-ups).
-  std::optional<std::array<int, kNumLandmarks>> next;
-  bool have_next = false, next_flip = false;
-  double next_vx = 0;
+  std::optional<Labelling> next;
+  bool have_next = false;
   for (size_t k = label_checked_; k + 1 < buf_.size() && label_k_ < 0; ++k, label_checked_ = k) {
     const std::vector<Blob> mk = Moving(buf_[k].blobs), mn = Moving(buf_[k + 1].blobs);
     bool wait = false;
-    double vx_b = 0;
-    bool flip_b = false;
-    if (!have_next) next_flip = false, next_vx = 0;
-    const auto a = have_next ? next : ChooseLabels(k, mk, &wait, &next_vx, &next_flip);
-    const double vx_a = next_vx;
-    const bool flip_a = next_flip;
-    const auto b = wait ? std::nullopt : ChooseLabels(k + 1, mn, &wait, &vx_b, &flip_b);
+    const std::optional<Labelling> a = have_next ? next : ChooseLabels(k, mk, &wait);
+    const std::optional<Labelling> b = wait ? std::nullopt : ChooseLabels(k + 1, mn, &wait);
     next = b;
-    next_vx = vx_b;
-    next_flip = flip_b;
     have_next = !wait;
     waiting_ = wait;
     if (wait) break;  // frame k again once more frames have come
@@ -485,22 +476,22 @@ void Acquisition::FindLabelFrame() {
       double bd = 1e30;
       for (int j = 0; j < kNumLandmarks; ++j) {
         if (!set_[j]) continue;
-        const double d = Dist(mk[(*a)[i]].center, mn[(*b)[j]].center);
+        const double d = Dist(mk[a->label[i]].center, mn[b->label[j]].center);
         if (d < bd) { bd = d; best = j; }
       }
       consistent &= best == i;
     }
     if (consistent) {
       label_k_ = static_cast<int>(k);
-      label_idx_ = *a;
-      if (flip_a) {
+      label_idx_ = a->label;
+      const double px_per_frame = std::lround(10 * a->vx_px_s * (buf_[k + 1].time_s - buf_[k].time_s)) / 10.0;
+      if (a->flipped) {
         rtl_ = !rtl_;
-        evidence_ = Cat("the labelled trunk markers move ", std::lround(10 * vx_a * (buf_[k + 1].time_s - buf_[k].time_s)) / 10.0,
+        evidence_ = Cat("the labelled trunk markers move ", px_per_frame,
                         " px per frame in x (the mean shift of all moving markers, ", evidence_,
                         ", says the other way: another person crossing)");
-      } else if (vx_a != 0) {
-        evidence_ += Cat("; the labelled trunk markers move ",
-                         std::lround(10 * vx_a * (buf_[k + 1].time_s - buf_[k].time_s)) / 10.0, " px per frame");
+      } else if (a->vx_px_s != 0) {
+        evidence_ += Cat("; the labelled trunk markers move ", px_per_frame, " px per frame");
       }
     }
   }

@@ -184,13 +184,18 @@ class Acquisition {
 
  private:
   std::vector<Blob> Moving(const std::vector<Blob>& blobs) const;
+  // A frame's chosen labelling: `label` indexes its moving blobs; `vx_px_s` the labelled body's
+  // own velocity in x (0 when not measured). When its sign contradicts the walking direction
+  // decided from all moving blobs (a passer walking the other way can outweigh the walker),
+  // heel and metatarsal are exchanged in `label` and `flipped` is set.
+  struct Labelling {
+    std::array<int, kNumLandmarks> label;
+    double vx_px_s = 0.0;
+    bool flipped = false;
+  };
   // The labelling of frame k's moving blobs `mk` (LabelCandidates; the most rigid of several,
-  // confirmed). *wait: fewer than rigidity_wait_s of frames after k yet. *vx: the labelled
-  // body's own velocity (px/s, 0 when not measured); when its sign contradicts the walking
-  // direction decided from all moving blobs (a passer walking the other way can outweigh the
-  // walker), heel and metatarsal are exchanged and *flipped set.
-  std::optional<std::array<int, kNumLandmarks>> ChooseLabels(size_t k, const std::vector<Blob>& mk,
-                                                             bool* wait, double* vx, bool* flipped) const;
+  // confirmed). *wait: fewer than rigidity_wait_s of frames after k yet.
+  std::optional<Labelling> ChooseLabels(size_t k, const std::vector<Blob>& mk, bool* wait) const;
   // The labelled blobs followed over the frames within rigidity_window_s of frame k.
   // `both`: follow both ways (to rank candidates by rigidity); else forwards, and backwards only
   // when forwards does not confirm the labelling (a walker leaving the view).
