@@ -9,6 +9,7 @@
 //
 // A harness, not a Google Benchmark: it runs the product's executables like a user would.
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -22,12 +23,20 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/csv.h"
+#include "core/landmarks.h"
 #include "tracker/track_score.h"
 
 namespace fs = std::filesystem;
 using sagitta::TrackScore;
 
 namespace {
+
+// A marker less than this brighter than its surroundings in the video (MarkerContrastInVideo,
+// grey levels) does not stand out: its marker-frames are not counted as visible. Without the
+// shoulder the tracker labels the other five; without any other landmark the scene cannot be
+// tracked (exit 4, or a `failed` / `review` verdict, is the right outcome).
+constexpr double kMinMarkerContrast = 10.0;
 
 double Run(const std::string& cmd, int& code) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -95,7 +104,7 @@ int main(int argc, char** argv) {
   const std::string exe = std::getenv("SAGITTA_EXE") ? std::getenv("SAGITTA_EXE") : SAGITTA_EXE;
   fs::create_directories(work);
   std::ostringstream rows;
-  int pass = 0, scored = 0;
+  int pass = 0, scored = 0, cannot = 0;
   double render_total = 0, track_total = 0;
   std::vector<double> fractions;
   // Rewritten after every scene, so an interrupted sweep leaves the rows done so far.
@@ -119,7 +128,9 @@ int main(int argc, char** argv) {
         << which << " (caps: lead-in <= " << max_lead_in << " s, duration <= " << max_duration
         << " s, walk after the lead-in <= " << max_walk
         << " s, height <= " << max_height << " px): " << pass << " of " << scored
-        << " scored scenes meet every bar; median % tracked " << Fmt("%.1f", 100.0 * median) << "; render "
+ << " scored scenes meet every bar; " << cannot
+        << " cannot be tracked (a marker other than the shoulder less than " << kMinMarkerContrast
+        << " grey levels brighter than its surroundings, `unseen`); median % tracked " << Fmt("%.1f", 100.0 * median) << "; render "
         << Fmt("%.0f", render_total) << " s, track " << Fmt("%.0f", track_total) << " s in total (wall).\n";
   };
   if (!listed) {
@@ -166,12 +177,34 @@ int main(int argc, char** argv) {
          << su["direction"].get<std::string>() << " " << su["shirt"].get<std::string>() << "/"
          << su["pants"].get<std::string>() << "; lead-in " << Fmt("%.1f", sc["timing"]["lead_in_s"].get<double>())
          << "s; " << (sc["passer"].is_null() ? "" : "passer; ") << sc["distractors"]["static"].size() << " distr.";
+    // Markers that do not stand out in the video (measured there, whatever the tracker does).
+    sagitta::CsvReadOptions read;
+    read.require_frame = true;
+    sagitta::TimeSeries truth = sagitta::ReadTimeSeriesCsv(dir / "truth_px.csv", read);
+    const auto contrast = sagitta::MarkerContrastInVideo(dir / "clip.mp4", truth, mk["look"] == "color",
+                                                         dv["marker_diameter_px"].get<double>() / 2);
+    std::array<bool, sagitta::kNumLandmarks> unseen{};
+    bool untrackable = false;
+    std::string unseen_text;
+    for (sagitta::Landmark l : sagitta::kAllLandmarks) {
+      const int i = sagitta::LandmarkIndex(l);
+      if (!(contrast[i] < kMinMarkerContrast)) continue;
+      unseen[i] = true;
+      untrackable |= l != sagitta::Landmark::kShoulder;
+      unseen_text += (unseen_text.empty() ? "" : ", ") + std::string(sagitta::LandmarkName(l)) + " " +
+                     Fmt("%.0f", contrast[i]);
+      auto& vis = truth.MutableColumn(std::string(sagitta::LandmarkName(l)) + "_visible");
+      std::fill(vis.begin(), vis.end(), 0.0);
+    }
+    if (!unseen_text.empty()) cond << "; unseen: " << unseen_text;
+    cannot += untrackable;
+    const std::string cannot_text = untrackable ? "cannot be tracked (unseen markers); " : "";
     const double clip_s = dv["duration_s"].get<double>();
     const std::string speed =
         Fmt("%.2f", decode_s / std::max(1e-9, track_s)).append(" (").append(Fmt("%.1f", clip_s / track_s)).append("x rt)");
     if (code != 0) {
-      rows << "| " << seed << " | " << cond.str() << " | — | — | — | — | — | — | " << speed << " | exit " << code / 256
-           << ": " << LastLine(dir / "track.log") << " |\n";
+      rows << "| " << seed << " | " << cond.str() << " | — | — | — | — | — | — | " << speed << " | " << cannot_text
+           << "exit " << code / 256 << ": " << LastLine(dir / "track.log") << " |\n";
       fractions.push_back(0.0);
       ++scored;
       if (!keep) fs::remove_all(dir);
@@ -179,7 +212,11 @@ int main(int argc, char** argv) {
     }
     TrackScore s;
     try {
-      s = sagitta::ScoreTrackFiles(dir / "track" / "landmarks_px.csv", dir / "truth_px.csv");
+      s = sagitta::ScoreTrack(sagitta::ReadTimeSeriesCsv(dir / "track" / "landmarks_px.csv", read), truth);
+      // An unseen landmark left out (the tracker's five without the shoulder) is not missing.
+      std::erase_if(s.missing_landmarks, [&](const std::string& n) {
+        return unseen[sagitta::LandmarkIndex(*sagitta::ParseLandmark(n))];
+      });
     } catch (const std::exception& e) {
       rows << "| " << seed << " | " << cond.str() << " | scoring failed: " << e.what() << " |\n";
       continue;
@@ -187,16 +224,18 @@ int main(int argc, char** argv) {
     ++scored;
     fractions.push_back(s.tracked_fraction);
     const auto failed = sagitta::FailedBars(s);
-    std::string verdict = failed.empty() ? "pass" : "";
+    std::string verdict = failed.empty() && !untrackable ? "pass" : cannot_text;
     for (std::size_t k = 0; k < failed.size(); ++k) {
       if (k > 0) verdict += "; ";
       verdict += failed[k];
     }
-    if (failed.empty()) ++pass;
+    if (failed.empty() && !untrackable) ++pass;
     std::string tj_verdict;
     try {
       const nlohmann::json tj = nlohmann::json::parse(std::ifstream(dir / "track" / "track.json"));
       if (tj.contains("verdict")) tj_verdict = std::string(" (track.json: ").append(tj["verdict"].dump()).append(")");
+      // A scene that cannot be tracked must not be judged ok.
+      if (untrackable && tj.value("verdict", "") == "ok") verdict += "; verdict ok although markers are unseen";
     } catch (...) {
     }
     rows << "| " << seed << " | " << cond.str() << " | " << Fmt("%.2f", s.rms_unblurred_px) << " / "

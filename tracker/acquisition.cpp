@@ -105,6 +105,19 @@ std::optional<std::array<int, kNumLandmarks>> LabelSet(const std::vector<Blob>& 
   if (!leans_within(kS, kT, th.max_trunk_lean_deg) || !leans_within(kT, kC, th.max_thigh_lean_deg) ||
       !leans_within(kC, kM, th.max_leg_lean_deg))
     return std::nullopt;
+  // Segment angles from the vertical (y down), positive when the distal end is ahead (in the
+  // walking direction); the knee's flexion is the thigh's minus the shank's.
+  const double ahead = right_to_left ? -1.0 : 1.0;
+  auto angle_deg = [&](int top, int bottom) {
+    const cv::Point2d d = P(bottom) - P(top);
+    return std::atan2(ahead * d.x, d.y) * 180.0 / std::numbers::pi;
+  };
+  const bool have_knee = set[kT] && set[kC] && set[kM];
+  const double shank_deg = set[kC] && set[kM] ? angle_deg(kC, kM) : 0.0;
+  if (have_knee) {
+    const double knee = angle_deg(kT, kC) - shank_deg;
+    if (std::abs(knee) > th.max_knee_flexion_deg) return std::nullopt;
+  }
   for (size_t k = 0; k < foot.size(); ++k)
     if (!set[kM] || leg <= 0 || Dist(b[idx[nu + k]].center, P(kM)) > th.foot_reach * leg) return std::nullopt;
   // Six markers of one kind: the discs (not streaks) within max_area_spread of their median area.
@@ -128,6 +141,12 @@ std::optional<std::array<int, kNumLandmarks>> LabelSet(const std::vector<Blob>& 
     const bool first_is_posterior = right_to_left ? f0.x > f1.x : f0.x < f1.x;
     out[kH] = first_is_posterior ? idx[nu] : idx[nu + 1];
     out[kMT] = first_is_posterior ? idx[nu + 1] : idx[nu];
+    if (set[kC]) {
+      // The foot's angle above the horizontal (toe up positive) less the shank's from the vertical.
+      const cv::Point2d w = b[out[kMT]].center - b[out[kH]].center;
+      const double ankle = std::atan2(-w.y, ahead * w.x) * 180.0 / std::numbers::pi - shank_deg;
+      if (std::abs(ankle) > th.max_ankle_deg) return std::nullopt;
+    }
   } else if (foot.size() == 1) {
     out[foot[0]] = idx[nu];
   }

@@ -74,6 +74,16 @@ struct AcquisitionThresholds {
   // foot, ~0.35-0.45 of the shank in adults and children) within [min_foot_to_leg,
   // max_foot_to_leg] of the leg's length. Without them any six blobs in vertical order pass
   // when their spacing is proportioned, e.g. three highlights across the view plus a foot.
+  // Joint angles within the range of gait too (Schwartz et al. 2008, typically developing
+  // children at five walking speeds, mean +- 3 SD over the cycle: knee flexion -24 .. 87 deg,
+  // ankle dorsiflexion -49 .. 31 deg): the knee (thigh against shank, flexion positive: the ankle
+  // swung back) within +-max_knee_flexion_deg, the ankle (the heel-metatarsal line against the
+  // shank's perpendicular) within +-max_ankle_deg (31 + 3 SD widened by 20 deg for the markers'
+  // offset from the foot's axis, and to the larger side). Symmetric because the walking
+  // direction at labelling may still be wrong (DecideDirection, overridden later by the labelled
+  // body's own motion): in the other direction a flexion reads as the same hyperextension.
+  double max_knee_flexion_deg = 90.0;
+  double max_ankle_deg = 70.0;
   double max_trunk_lean_deg = 45.0;
   double max_thigh_lean_deg = 75.0;
   double max_leg_lean_deg = 80.0;

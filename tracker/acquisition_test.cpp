@@ -30,39 +30,62 @@ Blob At(cv::Point2d c, double contrast = 200) {
 
 // An upright walker (left to right) with the hip at `hip`: trunk, thigh and shank of 125, 90 and
 // 105 px, the thigh flexed `thigh_deg` and the shank `leg_deg` from the vertical (positive =
-// distal end ahead), heel 22 px behind and metatarsal 35 px ahead of the malleolus, 20 px below.
+// distal end ahead), heel 22 px behind and metatarsal 35 px ahead of the malleolus, 20 px below,
+// the foot turned toe-up by `foot_deg` about the malleolus (knee flexion = thigh - leg, ankle
+// dorsiflexion = foot - leg).
 std::vector<Blob> Walker(cv::Point2d hip, double thigh_deg = 10, double leg_deg = -5, double trunk_dx = 5,
-                         double thigh_px = 90) {
+                         double thigh_px = 90, double foot_deg = 0) {
   const double r = std::numbers::pi / 180;
   const cv::Point2d s = hip + cv::Point2d(trunk_dx, -125);
   const cv::Point2d c = hip + thigh_px * cv::Point2d(std::sin(thigh_deg * r), std::cos(thigh_deg * r));
   const cv::Point2d m = c + 105 * cv::Point2d(std::sin(leg_deg * r), std::cos(leg_deg * r));
-  return {At(s), At(hip), At(c), At(m), At(m + cv::Point2d(-22, 20)), At(m + cv::Point2d(35, 20))};
+  const double cf = std::cos(foot_deg * r), sf = std::sin(foot_deg * r);
+  auto foot = [&](double dx, double dy) { return m + cv::Point2d(dx * cf + dy * sf, dy * cf - dx * sf); };
+  return {At(s), At(hip), At(c), At(m), At(foot(-22, 20)), At(foot(35, 20))};
 }
 
 TEST(LabelSet, AcceptsUprightWalkersThroughTheGaitCycle) {
   const AcquisitionThresholds th;
-  // Hip flexion -20..+45 deg, shank -60..+35 deg (toe-off, swing, heel strike).
+  // Hip flexion -20..+45 deg, shank -45..+35 deg (toe-off, swing, heel strike), foot flat; the
+  // pairs within the knee's bound (+-85 deg: the next test has the others).
+  int tried = 0;
   for (double thigh : {-20.0, 0.0, 25.0, 45.0})
-    for (double leg : {-60.0, -30.0, 0.0, 35.0})
+    for (double leg : {-45.0, -30.0, 0.0, 35.0}) {
+      if (std::abs(thigh - leg) > 85) continue;
+      ++tried;
       EXPECT_TRUE(LabelSet(Walker({300, 300}, thigh, leg), kAllLandmarkSet, false, th).has_value())
           << "thigh " << thigh << " leg " << leg;
+    }
+  EXPECT_EQ(tried, 15);
+  // Phases with the foot turned (thigh, leg, foot): heel strike, toe-off, mid-swing.
+  EXPECT_TRUE(LabelSet(Walker({300, 300}, 25, 25, 5, 90, 20), kAllLandmarkSet, false, th).has_value());
+  EXPECT_TRUE(LabelSet(Walker({300, 300}, -10, -40, 5, 90, -30), kAllLandmarkSet, false, th).has_value());
+  EXPECT_TRUE(LabelSet(Walker({300, 300}, 25, -35, 5, 90, -20), kAllLandmarkSet, false, th).has_value());
 }
 
-TEST(LabelSet, RejectsSegmentsLeaningPastUprightGait) {
+TEST(LabelSet, RejectsJointAnglesOutsideGait) {
   const AcquisitionThresholds th;
-  // A body (thigh 130 px) with its shoulder 140 px ahead of the hip (a trunk 48 deg from
-  // vertical: a highlight across the view in the shoulder's place), then a longer thigh (150 px) at 79 deg
-  // (its 29 px vertical step still clears the vertical-order rule).
-  EXPECT_TRUE(LabelSet(Walker({300, 300}, 10, -5, 100, 130), kAllLandmarkSet, false, th).has_value());  // 39 deg
-  EXPECT_FALSE(LabelSet(Walker({300, 300}, 10, -5, 140, 130), kAllLandmarkSet, false, th).has_value());
-  EXPECT_TRUE(LabelSet(Walker({300, 300}, 70, -5, 5, 150), kAllLandmarkSet, false, th).has_value());
-  EXPECT_FALSE(LabelSet(Walker({300, 300}, 79, -5, 5, 150), kAllLandmarkSet, false, th).has_value());
-  // Relaxing the bound accepts them: the lean rule is what rejects them.
-  AcquisitionThresholds loose = th;
-  loose.max_trunk_lean_deg = loose.max_thigh_lean_deg = 89;
-  EXPECT_TRUE(LabelSet(Walker({300, 300}, 10, -5, 140, 130), kAllLandmarkSet, false, loose).has_value());
-  EXPECT_TRUE(LabelSet(Walker({300, 300}, 79, -5, 5, 150), kAllLandmarkSet, false, loose).has_value());
+  // Knee flexion 95 deg (a set that once fitted with its condyle on another person's blob:
+  // 109 deg) and 85 deg; hyperextension 95 and 85 deg (bounds symmetric: the direction at
+  // labelling may be wrong, and then a flexion reads as hyperextension).
+  EXPECT_FALSE(LabelSet(Walker({300, 300}, 60, -35), kAllLandmarkSet, false, th).has_value());
+  EXPECT_TRUE(LabelSet(Walker({300, 300}, 50, -35), kAllLandmarkSet, false, th).has_value());
+  EXPECT_FALSE(LabelSet(Walker({300, 300}, -35, 60), kAllLandmarkSet, false, th).has_value());
+  EXPECT_TRUE(LabelSet(Walker({300, 300}, -35, 50), kAllLandmarkSet, false, th).has_value());
+  // A bent knee seen with the direction wrong (a walker going left to right, taken as right to
+  // left) is still accepted.
+  EXPECT_TRUE(LabelSet(Walker({300, 300}, 25, -35), kAllLandmarkSet, true, th).has_value());
+  // Ankle 75 deg from the shank's perpendicular (foot flat, shank inclined with the knee 75 deg
+  // ahead, its thigh as far back: knee 0) and 65 deg.
+  EXPECT_FALSE(LabelSet(Walker({300, 300}, -60, -75), kAllLandmarkSet, false, th).has_value());
+  EXPECT_TRUE(LabelSet(Walker({300, 300}, -55, -65), kAllLandmarkSet, false, th).has_value());
+  // The same walker mirrored (right to left): the angles are measured in the walking direction.
+  std::vector<Blob> mirrored = Walker({300, 300}, 60, -35);
+  for (Blob& b : mirrored) b.center.x = 600 - b.center.x;
+  EXPECT_FALSE(LabelSet(mirrored, kAllLandmarkSet, true, th).has_value());
+  mirrored = Walker({300, 300}, 50, -35);
+  for (Blob& b : mirrored) b.center.x = 600 - b.center.x;
+  EXPECT_TRUE(LabelSet(mirrored, kAllLandmarkSet, true, th).has_value());
 }
 
 TEST(LabelSet, RejectsAFootOutOfProportionWithTheLeg) {
@@ -74,6 +97,7 @@ TEST(LabelSet, RejectsAFootOutOfProportionWithTheLeg) {
                          At(m + cv::Point2d(-34, 17))};
   AcquisitionThresholds no_lean = th;
   no_lean.max_trunk_lean_deg = no_lean.max_thigh_lean_deg = no_lean.max_leg_lean_deg = 89.99;
+  no_lean.max_knee_flexion_deg = no_lean.max_ankle_deg = 180;
   EXPECT_FALSE(LabelSet(b, kAllLandmarkSet, true, no_lean).has_value());  // foot 0.05 of the leg
   no_lean.min_foot_to_leg = 0;
   EXPECT_TRUE(LabelSet(b, kAllLandmarkSet, true, no_lean).has_value());

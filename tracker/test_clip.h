@@ -69,6 +69,7 @@ struct WalkerOptions {
   double duration_s = 3.0;
   bool right_to_left = false;
   int markers = 6;           // draw only the first N landmarks (fewer = a bad clip)
+  bool shoulder = true;      // false: no shoulder marker (one lost on a shirt as bright as itself)
   bool static_distractor = true;
   bool stripe = true;
   double hide_from_s = -1, hide_to_s = -1;  // a dark occluder covers the trochanter
@@ -117,7 +118,7 @@ inline std::vector<WalkerFrame> WriteWalkerClip(const std::filesystem::path& pat
     cv::Mat1f img = bg.clone();
     if (o.stripe) cv::rectangle(img, cv::Rect(0, o.size.height - 30, o.size.width, 6), 230, cv::FILLED);
     if (o.static_distractor) AddDisc(img, {o.size.width * 0.5 + 0.3, 60.6}, o.radius_px, 235);
-    for (int l = 0; l < o.markers; ++l) AddDisc(img, f.p[l], o.radius_px, 235);
+    for (int l = o.shoulder ? 0 : 1; l < o.markers; ++l) AddDisc(img, f.p[l], o.radius_px, 235);
     if (f.trochanter_hidden)  // an "arm" in front of the trochanter
       cv::rectangle(img, cv::Rect(cvRound(f.p[1].x - 12), cvRound(f.p[1].y - 30), 24, 70), 70, cv::FILLED);
     vw.write(ToFrame(img, 1.5, rng));

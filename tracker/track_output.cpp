@@ -216,6 +216,10 @@ void WriteTrackOutputs(const std::filesystem::path& dir, const TrackResult& res,
   for (Landmark l : kAllLandmarks)
     if (res.landmarks[LandmarkIndex(l)]) set.push_back(std::string(LandmarkName(l)));
   j["landmark_set"] = set;
+  nlohmann::json not_found = nlohmann::json::array();
+  for (Landmark l : kAllLandmarks)
+    if (res.landmarks_not_found[LandmarkIndex(l)]) not_found.push_back(std::string(LandmarkName(l)));
+  j["landmarks_not_found"] = not_found;
   j["landmarks"] = nlohmann::json::object();
   for (Landmark l : kAllLandmarks) {
     if (!res.landmarks[LandmarkIndex(l)]) continue;
@@ -274,6 +278,7 @@ constexpr const char* kNeedsFixedCamera =
 std::vector<std::string> TrackWarnings(const TrackResult& res) {
   std::vector<std::string> w;
   if (!res.timing.warning.empty()) w.push_back(res.timing.warning);
+  if (res.landmarks_not_found[LandmarkIndex(Landmark::kShoulder)]) w.push_back(kShoulderNotFound);
   if (res.camera.moved)
     w.push_back(Cat(CameraMovedText(res.camera.max_shift_px), ": positions are in image coordinates; "
                     "a calibration of a fixed camera cannot map them to metres"));

@@ -3,7 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <map>
+
+#include <opencv2/core.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "core/csv.h"
 #include "core/error.h"
@@ -140,6 +144,76 @@ TrackScore ScoreTrackFiles(const std::filesystem::path& landmarks_px, const std:
   CsvReadOptions read;
   read.require_frame = true;
   return ScoreTrack(ReadTimeSeriesCsv(landmarks_px, read), ReadTimeSeriesCsv(truth_px, read), options);
+}
+
+std::array<double, kNumLandmarks> MarkerContrastInVideo(const std::filesystem::path& clip, const TimeSeries& truth,
+                                                        bool coloured, double marker_radius_px, int samples) {
+  SAGITTA_CHECK(samples > 0 && marker_radius_px > 0, "samples and radius must be positive");
+  std::array<double, kNumLandmarks> out;
+  out.fill(std::numeric_limits<double>::quiet_NaN());
+  if (!truth.has_frame()) throw InputError("truth: column 'frame' missing");
+  // Per landmark, the truth rows to sample (visible, uncovered).
+  std::array<std::map<long long, std::size_t>, kNumLandmarks> want;
+  for (Landmark l : kAllLandmarks) {
+    const std::string n(LandmarkName(l));
+    const std::string x = LandmarkColumnX(l, "px"), y = LandmarkColumnY(l, "px");
+    if (!truth.Has(x) || !truth.Has(y) || !truth.Has(n + "_visible")) continue;
+    const auto& vis = truth.Column(n + "_visible");
+    const std::vector<double>* cov = truth.Has(n + "_covered") ? &truth.Column(n + "_covered") : nullptr;
+    std::vector<std::size_t> rows;
+    for (std::size_t r = 0; r < truth.rows(); ++r)
+      if (vis[r] > 0.5 && (cov == nullptr || !((*cov)[r] > 0.0))) rows.push_back(r);
+    const std::size_t n_take = std::min<std::size_t>(rows.size(), static_cast<std::size_t>(samples));
+    for (std::size_t k = 0; k < n_take; ++k) {
+      const std::size_t r = rows[(2 * k + 1) * rows.size() / (2 * n_take)];
+      want[LandmarkIndex(l)][truth.frame()[r]] = r;
+    }
+  }
+  cv::VideoCapture cap(clip.string(), cv::CAP_FFMPEG);
+  if (!cap.isOpened()) throw InputError(Cat(clip.string(), ": cannot open the video"));
+  long long last = -1;
+  for (const auto& w : want)
+    if (!w.empty()) last = std::max(last, w.rbegin()->first);
+  std::array<std::vector<double>, kNumLandmarks> c;
+  const int inner = static_cast<int>(std::max(1.0, std::round(marker_radius_px / 2)));
+  const double ring = std::max(3.0, 3.0 * marker_radius_px);
+  cv::Mat bgr;
+  for (long long f = 0; f <= last && cap.read(bgr); ++f) {
+    auto value = [&](int x, int y) {
+      const cv::Vec3b& p = bgr.at<cv::Vec3b>(y, x);
+      const int lo = std::min({p[0], p[1], p[2]}), hi = std::max({p[0], p[1], p[2]});
+      return static_cast<double>(coloured ? hi - lo : lo);
+    };
+    for (int i = 0; i < kNumLandmarks; ++i) {
+      const auto it = want[i].find(f);
+      if (it == want[i].end()) continue;
+      const Landmark l = kAllLandmarks[i];
+      const double cx = truth.Column(LandmarkColumnX(l, "px"))[it->second];
+      const double cy = truth.Column(LandmarkColumnY(l, "px"))[it->second];
+      double peak = -1;
+      for (int dy = -inner; dy <= inner; ++dy)
+        for (int dx = -inner; dx <= inner; ++dx) {
+          const int x = static_cast<int>(std::lround(cx)) + dx, y = static_cast<int>(std::lround(cy)) + dy;
+          if (x >= 0 && y >= 0 && x < bgr.cols && y < bgr.rows) peak = std::max(peak, value(x, y));
+        }
+      std::vector<double> around;
+      for (int k = 0; k < 16; ++k) {
+        const double a = k * 2 * 3.14159265358979323846 / 16;
+        const int x = static_cast<int>(std::lround(cx + ring * std::cos(a)));
+        const int y = static_cast<int>(std::lround(cy + ring * std::sin(a)));
+        if (x >= 0 && y >= 0 && x < bgr.cols && y < bgr.rows) around.push_back(value(x, y));
+      }
+      if (peak < 0 || around.size() < 8) continue;
+      std::nth_element(around.begin(), around.begin() + around.size() / 2, around.end());
+      c[i].push_back(peak - around[around.size() / 2]);
+    }
+  }
+  for (int i = 0; i < kNumLandmarks; ++i) {
+    if (c[i].empty()) continue;
+    std::nth_element(c[i].begin(), c[i].begin() + c[i].size() / 2, c[i].end());
+    out[i] = c[i][c[i].size() / 2];
+  }
+  return out;
 }
 
 std::vector<std::string> FailedBars(const TrackScore& s, const TrackBars& bars) {

@@ -77,6 +77,18 @@ TrackScore ScoreTrack(const TimeSeries& tracked, const TimeSeries& truth, const 
 TrackScore ScoreTrackFiles(const std::filesystem::path& landmarks_px, const std::filesystem::path& truth_px,
                            const TrackScoreOptions& options = {});
 
+// How far each landmark's marker stands out in the video, independently of any tracker (the
+// sweep's "scenes the tracker cannot handle", docs/tracker_sweep.md): per landmark, the median
+// over up to `samples` frames (evenly spread over those where truth says it is visible and not
+// covered) of the brightest pixel within max(1, r / 2) of its true centre less the median of 16
+// pixels on a circle of max(3, 3 r) px around it (r = marker_radius_px), in the image the look is
+// seen in: min(R, G, B) for white and retro-reflective markers (white clothing is bright in
+// all three), max - min for coloured ones. Grey levels; NaN for a landmark never visible and
+// uncovered (or without truth columns). `truth` as for ScoreTrack, with optional
+// <landmark>_covered. InputError when the clip cannot be read.
+std::array<double, kNumLandmarks> MarkerContrastInVideo(const std::filesystem::path& clip, const TimeSeries& truth,
+                                                        bool coloured, double marker_radius_px, int samples = 16);
+
 // The issue-10 bars (docs/tracker_sweep.md): 0 swaps, 0 wrong-but-tracked, >= 98 % tracked,
 // RMS <= 0.3 px unblurred / <= 0.5 px streaks, acquisition within 1 s of fully in view.
 struct TrackBars {

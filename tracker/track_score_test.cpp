@@ -4,10 +4,13 @@
 #include "tracker/track_score.h"
 
 #include <cmath>
+#include <filesystem>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "core/error.h"
 
@@ -157,6 +160,64 @@ TEST(TrackScore, ScoresOnlyCommonFramesAndRejectsDisjointOnes) {
   std::vector<long long> f = {50};
   TimeSeries other(t, f);
   EXPECT_THROW(ScoreTrack(other, Truth()), InputError);
+}
+
+// MarkerContrastInVideo on a clip drawn with known contrasts (grey background 100; markers of
+// radius 4 px): +100, +5 and -20 grey levels in all channels, a saturated red disc (min channel
+// -60, chroma +180), and two markers drawn only in the frames where truth says they are hidden or
+// covered (those frames must not be sampled: contrast 0).
+TEST(MarkerContrast, MeasuresEachMarkerAgainstItsSurroundingsOnlyWhereVisible) {
+  const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / "marker_contrast";
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path clip = dir / "clip.mp4";
+  const int n = 12;
+  const cv::Size size(320, 240);
+  {
+    cv::VideoWriter vw(clip.string(), cv::CAP_FFMPEG, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), 25, size);
+    ASSERT_TRUE(vw.isOpened());
+    vw.set(cv::VIDEOWRITER_PROP_QUALITY, 100);
+    for (int k = 0; k < n; ++k) {
+      cv::Mat3b img(size, cv::Vec3b(100, 100, 100));
+      cv::circle(img, {40, 60}, 4, cv::Scalar(200, 200, 200), cv::FILLED);   // shoulder +100
+      cv::circle(img, {90, 60}, 4, cv::Scalar(105, 105, 105), cv::FILLED);   // trochanter +5
+      cv::circle(img, {140, 60}, 4, cv::Scalar(80, 80, 80), cv::FILLED);     // condyle -20
+      cv::circle(img, {190, 60}, 4, cv::Scalar(40, 40, 220), cv::FILLED);    // malleolus red (BGR)
+      if (k < 4) cv::circle(img, {240, 60}, 4, cv::Scalar(250, 250, 250), cv::FILLED);  // heel: only while hidden
+      if (k >= 8) cv::circle(img, {290, 60}, 4, cv::Scalar(250, 250, 250), cv::FILLED); // metatarsal: only while covered
+      vw.write(img);
+    }
+  }
+  std::vector<double> t;
+  std::vector<long long> f;
+  for (int k = 0; k < n; ++k) t.push_back(k / 25.0), f.push_back(k);
+  TimeSeries truth(t, f);
+  for (Landmark l : kAllLandmarks) {
+    const int i = LandmarkIndex(l);
+    const std::string name(LandmarkName(l));
+    std::vector<double> x(n, 40.0 + 50 * i), y(n, 60.0), vis(n, 1.0), cov(n, 0.0);
+    for (int k = 0; k < n; ++k) {
+      if (l == Landmark::kHeel && k < 4) vis[k] = 0.0;
+      if (l == Landmark::kMetatarsal && k >= 8) cov[k] = 0.6;
+    }
+    truth.AddColumn(LandmarkColumnX(l, "px"), x);
+    truth.AddColumn(LandmarkColumnY(l, "px"), y);
+    truth.AddColumn(name + "_visible", vis);
+    truth.AddColumn(name + "_covered", cov);
+  }
+  const auto white = MarkerContrastInVideo(clip, truth, /*coloured=*/false, 4.0);
+  EXPECT_NEAR(white[LandmarkIndex(Landmark::kShoulder)], 100, 6);
+  EXPECT_NEAR(white[LandmarkIndex(Landmark::kTrochanter)], 5, 4);
+  // (The codec's ringing at a dark disc's edge lifts the brightest pixel by up to ~10.)
+  EXPECT_NEAR(white[LandmarkIndex(Landmark::kCondyle)], -20, 10);
+  // (MPEG-4's half-resolution chroma blurs a colour's edge: the brightest min(R, G, B) near the
+  // centre is ~10 above the disc's own 40.)
+  EXPECT_NEAR(white[LandmarkIndex(Landmark::kMalleolus)], -60, 12);
+  EXPECT_NEAR(white[LandmarkIndex(Landmark::kHeel)], 0, 4);
+  EXPECT_NEAR(white[LandmarkIndex(Landmark::kMetatarsal)], 0, 4);
+  const auto colour = MarkerContrastInVideo(clip, truth, /*coloured=*/true, 4.0);
+  EXPECT_NEAR(colour[LandmarkIndex(Landmark::kMalleolus)], 180, 12);
+  EXPECT_NEAR(colour[LandmarkIndex(Landmark::kShoulder)], 0, 4);
+  EXPECT_THROW(MarkerContrastInVideo(dir / "none.mp4", truth, false, 4.0), InputError);
 }
 
 }  // namespace

@@ -379,6 +379,7 @@ void Judge(TrackResult* res) {
       worsen(TrackVerdict::kFailed, what);
     else if (frac < kReviewTrackedFraction)
       worsen(TrackVerdict::kReview, what);
+    res->mean_tracking_score[l] = span ? csum / span : 0.0;
     if (span && csum / span < kReviewMeanConfidence)
       worsen(TrackVerdict::kReview,
              Cat(name, " mean tracking score ", std::lround(100 * csum / span) / 100.0, " (before calibration)"));
@@ -417,8 +418,17 @@ void Judge(TrackResult* res) {
 
 }  // namespace
 
-TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& opt) {
-  opt.Check();
+namespace {
+
+// No labelling anywhere in the clip (TrackVideoOnce): the message, and the most moving
+// marker-like blobs seen in one frame.
+class NotLabelled : public ProcessingError {
+ public:
+  NotLabelled(const std::string& what, size_t max_moving) : ProcessingError(what), max_moving(max_moving) {}
+  size_t max_moving;
+};
+
+TrackResult TrackVideoOnce(const std::filesystem::path& video, const TrackOptions& opt) {
   std::optional<UserLabels> user;
   const LandmarkSet& set = opt.landmarks;
   const int n_set = LandmarkCount(set);
@@ -846,19 +856,24 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
     for (const Cue& c : cues) looks += Cat(looks.empty() ? "" : " or ", MarkerKindName(c.kind));
     const long long ms = std::lround(std::max(searched, acq_span_s) * 1000);
     if (max_any == 0 || max_moving == 0)
-      throw ProcessingError(Cat(video.string(), ": no markers found in the whole clip (", ms,
+      throw NotLabelled(Cat(video.string(), ": no markers found in the whole clip (", ms,
                                 " ms searched: no moving ", looks,
                                 " blob standing out from its background",
-                                max_any > 0 ? "; only static ones, e.g. lamps" : "", ")"));
+                                max_any > 0 ? "; only static ones, e.g. lamps" : "", ")"),
+                        max_moving);
     if (max_moving < static_cast<size_t>(n_set))
-      throw ProcessingError(Cat(video.string(), ": found at most ", max_moving,
-                                " moving markers anywhere in the clip (", ms, " ms searched, ",
-                                looks, "), need all ", n_set, " (", LandmarkSetText(set),
-                                ") visible in one frame"));
-    throw ProcessingError(Cat(video.string(), ": could not label the ", n_set, " markers (",
-                              LandmarkSetText(set), ") anywhere in the clip (", ms,
-                              " ms searched: no frame with ", n_set, " moving markers in the expected "
-                              "body order); give approximate positions with --labels"));
+      throw NotLabelled(Cat(video.string(), ": found at most ", max_moving,
+                            " moving markers anywhere in the clip (", ms, " ms searched, ", looks,
+                            "), need all ", n_set, " (", LandmarkSetText(set),
+                            ") visible in one frame; a marker on clothing as bright as itself "
+                            "(white on a white or light grey garment) does not stand out"),
+                        max_moving);
+    throw NotLabelled(Cat(video.string(), ": could not label the ", n_set, " markers (",
+                          LandmarkSetText(set), ") anywhere in the clip (", ms,
+                          " ms searched: no frame with ", n_set, " moving markers in the expected "
+                          "body order; a marker on clothing as bright as itself does not stand "
+                          "out); give approximate positions with --labels"),
+                      max_moving);
   }
   res.timing = sampler.stats();
   res.rate_hz = sampler.output_rate_hz();
@@ -911,6 +926,42 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
     s.mean_confidence = cn ? csum / cn : 0.0;
   }
   return res;
+}
+
+}  // namespace
+
+TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& opt) {
+  opt.Check();
+  try {
+    return TrackVideoOnce(video, opt);
+  } catch (const NotLabelled& six) {
+    // The shoulder is the only landmark on the upper garment: on a shirt as bright as the marker
+    // it does not stand out while the five on trousers and shoes do. With all six asked for
+    // automatically and five moving blobs seen, the clip is tracked again without it; the
+    // result says so (landmarks_not_found, verdict review). Not when the user chose the set or
+    // gave labels.
+    if (opt.landmarks != kAllLandmarkSet || !opt.labels_csv.empty() ||
+        six.max_moving + 1 < static_cast<size_t>(kNumLandmarks))
+      throw ProcessingError(six.what());
+    TrackOptions five = opt;
+    five.landmarks[LandmarkIndex(Landmark::kShoulder)] = false;
+    TrackResult res;
+    try {
+      res = TrackVideoOnce(video, five);
+    } catch (const NotLabelled&) {
+      throw ProcessingError(Cat(six.what(), "; nor the five without the shoulder"));
+    }
+    bool trusted = res.verdict != TrackVerdict::kFailed;
+    for (int l = 0; l < kNumLandmarks; ++l)
+      trusted &= !res.landmarks[l] || res.mean_tracking_score[l] >= kReviewMeanConfidence;
+    if (!trusted)
+      throw ProcessingError(Cat(six.what(), "; the five without the shoulder were labelled but not tracked "
+                                            "with confidence (likely a wrong labelling)"));
+    res.landmarks_not_found[LandmarkIndex(Landmark::kShoulder)] = true;
+    res.verdict = std::max(res.verdict, TrackVerdict::kReview);
+    res.verdict_reasons.insert(res.verdict_reasons.begin(), kShoulderNotFound);
+    return res;
+  }
 }
 
 

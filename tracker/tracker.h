@@ -174,6 +174,9 @@ const char* TrackVerdictName(TrackVerdict v);
 struct TrackResult {
   std::filesystem::path video;
   LandmarkSet landmarks = kAllLandmarkSet;  // the landmarks tracked (TrackOptions::landmarks)
+  // Asked for but never found with the others, so tracked without (TrackVideo: the shoulder
+  // when its marker does not stand out from the shirt); not in `landmarks`.
+  LandmarkSet landmarks_not_found{};
   VideoInfo video_info;
   FrameTimingStats timing;
   double rate_hz = 0.0;
@@ -210,10 +213,23 @@ struct TrackResult {
   double detection_level = 0.0;   // the acquisition's top-hat level (0: fixed threshold)
   TrackVerdict verdict = TrackVerdict::kOk;
   std::vector<std::string> verdict_reasons;
+  // Per landmark: the tracker's own mean score (before the confidence calibration) over the
+  // frames between its first and last sighting, as the verdict judges it (0 when not tracked).
+  std::array<double, kNumLandmarks> mean_tracking_score{};
 };
 
 // Tracks `video`. InputError for an unreadable file or bad option / labels file; ProcessingError
 // when the clip has no markers, fewer than six moving markers, or cannot be labelled anywhere.
+// With the six landmarks asked for automatically (no --landmarks, no --labels) and a clip where
+// they cannot be labelled but five moving markers are seen, the clip is tracked again without
+// the shoulder (a second decoding pass): `landmarks_not_found` says so, the verdict is at least
+// review with kShoulderNotFound first among its reasons. That second try is a guess at why the six
+// were not found, so its result stands only when its own tracking needs no review (verdict not
+// failed, every landmark's mean tracking score at least the verdict's review level); else the
+// ProcessingError of the six.
+inline constexpr const char* kShoulderNotFound =
+    "the shoulder marker was not found with the other five anywhere in the clip: tracked without "
+    "it (a marker on a shirt as bright as itself does not stand out)";
 TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& options);
 
 // Writes DIR/landmarks_px.csv and DIR/track.json (atomically).

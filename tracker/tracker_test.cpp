@@ -122,6 +122,34 @@ TEST(Tracker, TooFewOrNoMarkersAreProcessingErrors) {
 }
 
 // Labels from a user's one-row CSV (deliberately 8 px off) start the tracking in that frame.
+// No shoulder marker (on a shirt as bright as itself it does not stand out): the six cannot be
+// labelled, so the other five are tracked without it, and the result says so.
+TEST(Tracker, WithoutAShoulderMarkerTheOtherFiveAreTrackedAndTheResultSaysSo) {
+  testclip::WalkerOptions o;
+  o.shoulder = false;
+  const fs::path clip = fs::path(::testing::TempDir()) / "walker_no_shoulder.mp4";
+  const auto truth = testclip::WriteWalkerClip(clip, o);
+  const TrackResult r = TrackVideo(clip, TrackOptions{});
+  const int s = LandmarkIndex(Landmark::kShoulder);
+  EXPECT_FALSE(r.landmarks[s]);
+  EXPECT_TRUE(r.landmarks_not_found[s]);
+  EXPECT_EQ(LandmarkCount(r.landmarks), 5);
+  EXPECT_NE(r.verdict, TrackVerdict::kOk);
+  ASSERT_FALSE(r.verdict_reasons.empty());
+  EXPECT_EQ(r.verdict_reasons.front(), kShoulderNotFound);
+  EXPECT_EQ(TrackWarnings(r).size(), 1u);
+  const TrackScore score = Score(r, truth, o.fps);
+  EXPECT_EQ(score.missing_landmarks, std::vector<std::string>{"shoulder"});
+  EXPECT_EQ(score.swapped, 0);
+  EXPECT_EQ(score.wrong_tracked, 0);
+  EXPECT_LE(score.rms_px, 0.3);
+  EXPECT_GE(score.tracked_fraction, 0.99);
+  // A set the user chose is not changed behind their back: asked for a subset, no second try.
+  TrackOptions subset;
+  subset.landmarks = ParseLandmarkSet("shoulder,trochanter,condyle,malleolus");
+  EXPECT_THROW(TrackVideo(clip, subset), ProcessingError);
+}
+
 TEST(Tracker, UserLabelsOverrideAutomaticLabelling) {
   testclip::WalkerOptions o;
   o.duration_s = 2.0;
