@@ -865,13 +865,14 @@ TrackResult TrackVideoOnce(const std::filesystem::path& video, const TrackOption
       throw NotLabelled(Cat(video.string(), ": found at most ", max_moving,
                             " moving markers anywhere in the clip (", ms, " ms searched, ", looks,
                             "), need all ", n_set, " (", LandmarkSetText(set),
-                            ") visible in one frame; a marker on clothing as bright as itself "
-                            "(white on a white or light grey garment) does not stand out"),
+                            ") visible in one frame; a marker on clothing of its own shade (white "
+                            "on a white or light grey garment, a colour on a shirt of that "
+                            "colour) does not stand out"),
                         max_moving);
     throw NotLabelled(Cat(video.string(), ": could not label the ", n_set, " markers (",
                           LandmarkSetText(set), ") anywhere in the clip (", ms,
                           " ms searched: no frame with ", n_set, " moving markers in the expected "
-                          "body order; a marker on clothing as bright as itself does not stand "
+                          "body order; a marker on clothing of its own shade does not stand "
                           "out); give approximate positions with --labels"),
                       max_moving);
   }
@@ -930,39 +931,64 @@ TrackResult TrackVideoOnce(const std::filesystem::path& video, const TrackOption
 
 }  // namespace
 
-TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& opt) {
-  opt.Check();
+namespace {
+
+// The clip tracked again without the shoulder (TrackVideo); nothing when those five cannot be
+// labelled either, or are not tracked with confidence themselves (verdict failed, or a
+// landmark's mean tracking score below the verdict's review level: likely a wrong labelling).
+std::optional<TrackResult> TrackWithoutShoulder(const std::filesystem::path& video, const TrackOptions& opt,
+                                                std::string* why_not) {
+  TrackOptions five = opt;
+  five.landmarks[LandmarkIndex(Landmark::kShoulder)] = false;
+  TrackResult res;
   try {
-    return TrackVideoOnce(video, opt);
-  } catch (const NotLabelled& six) {
-    // The shoulder is the only landmark on the upper garment: on a shirt as bright as the marker
-    // it does not stand out while the five on trousers and shoes do. With all six asked for
-    // automatically and five moving blobs seen, the clip is tracked again without it; the
-    // result says so (landmarks_not_found, verdict review). Not when the user chose the set or
-    // gave labels.
-    if (opt.landmarks != kAllLandmarkSet || !opt.labels_csv.empty() ||
-        six.max_moving + 1 < static_cast<size_t>(kNumLandmarks))
-      throw ProcessingError(six.what());
-    TrackOptions five = opt;
-    five.landmarks[LandmarkIndex(Landmark::kShoulder)] = false;
-    TrackResult res;
-    try {
-      res = TrackVideoOnce(video, five);
-    } catch (const NotLabelled&) {
-      throw ProcessingError(Cat(six.what(), "; nor the five without the shoulder"));
-    }
-    bool trusted = res.verdict != TrackVerdict::kFailed;
-    for (int l = 0; l < kNumLandmarks; ++l)
-      trusted &= !res.landmarks[l] || res.mean_tracking_score[l] >= kReviewMeanConfidence;
-    if (!trusted)
-      throw ProcessingError(Cat(six.what(), "; the five without the shoulder were labelled but not tracked "
-                                            "with confidence (likely a wrong labelling)"));
-    res.landmarks_not_found[LandmarkIndex(Landmark::kShoulder)] = true;
-    res.verdict = std::max(res.verdict, TrackVerdict::kReview);
-    res.verdict_reasons.insert(res.verdict_reasons.begin(), kShoulderNotFound);
-    return res;
+    res = TrackVideoOnce(video, five);
+  } catch (const NotLabelled&) {
+    *why_not = "nor the five without the shoulder";
+    return std::nullopt;
   }
+  bool trusted = res.verdict != TrackVerdict::kFailed;
+  for (int l = 0; l < kNumLandmarks; ++l)
+    trusted &= !res.landmarks[l] || res.mean_tracking_score[l] >= kReviewMeanConfidence;
+  if (!trusted) {
+    *why_not = "the five without the shoulder were labelled but not tracked with confidence (likely a wrong labelling)";
+    return std::nullopt;
+  }
+  res.landmarks_not_found[LandmarkIndex(Landmark::kShoulder)] = true;
+  res.verdict = std::max(res.verdict, TrackVerdict::kReview);
+  res.verdict_reasons.insert(res.verdict_reasons.begin(), kShoulderNotFound);
+  return res;
 }
 
+}  // namespace
+
+TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& opt) {
+  opt.Check();
+  // The shoulder is the only landmark on the upper garment: on a shirt of its own shade it does
+  // not stand out while the five on trousers and shoes do. With all six asked for automatically
+  // (not a set the user chose, no labels), the clip is tracked again without it when the six
+  // cannot be labelled but five moving blobs were seen, or when they were labelled but the
+  // shoulder, trochanter or condyle was not followed with confidence (mean tracking score below
+  // the review level: a highlight taken for the shoulder, or the chain labelled one marker up;
+  // a doubtful foot marker is not what a missing shoulder causes). The five are kept only when
+  // they are all followed with confidence: evidence that the six were labelled wrong.
+  const bool automatic_six = opt.landmarks == kAllLandmarkSet && opt.labels_csv.empty();
+  TrackResult six;
+  try {
+    six = TrackVideoOnce(video, opt);
+  } catch (const NotLabelled& e) {
+    if (!automatic_six || e.max_moving + 1 < static_cast<size_t>(kNumLandmarks)) throw ProcessingError(e.what());
+    std::string why_not;
+    if (auto five = TrackWithoutShoulder(video, opt, &why_not)) return *std::move(five);
+    throw ProcessingError(Cat(e.what(), "; ", why_not));
+  }
+  bool upper_doubtful = false;
+  for (Landmark l : {Landmark::kShoulder, Landmark::kTrochanter, Landmark::kCondyle})
+    upper_doubtful |= six.mean_tracking_score[LandmarkIndex(l)] < kReviewMeanConfidence;
+  if (!automatic_six || !upper_doubtful) return six;
+  std::string why_not;
+  if (auto five = TrackWithoutShoulder(video, opt, &why_not)) return *std::move(five);
+  return six;
+}
 
 }  // namespace sagitta

@@ -220,16 +220,17 @@ struct TrackResult {
 
 // Tracks `video`. InputError for an unreadable file or bad option / labels file; ProcessingError
 // when the clip has no markers, fewer than six moving markers, or cannot be labelled anywhere.
-// With the six landmarks asked for automatically (no --landmarks, no --labels) and a clip where
-// they cannot be labelled but five moving markers are seen, the clip is tracked again without
-// the shoulder (a second decoding pass): `landmarks_not_found` says so, the verdict is at least
-// review with kShoulderNotFound first among its reasons. That second try is a guess at why the six
-// were not found, so its result stands only when its own tracking needs no review (verdict not
-// failed, every landmark's mean tracking score at least the verdict's review level); else the
-// ProcessingError of the six.
+// With the six landmarks asked for automatically (no --landmarks, no --labels), the clip is
+// tracked again without the shoulder (a second decoding pass) when the six cannot be labelled but
+// five moving markers are seen, or when they are labelled but the shoulder, trochanter or condyle
+// is not followed with confidence (mean tracking score below the verdict's review level). That
+// second try is a guess at what went wrong, so its result stands only when its own tracking
+// needs no review (verdict not failed, every landmark's mean tracking score at least the review
+// level): then `landmarks_not_found` says so and the verdict is at least review with
+// kShoulderNotFound first among its reasons; else the six's ProcessingError or result.
 inline constexpr const char* kShoulderNotFound =
-    "the shoulder marker was not found with the other five anywhere in the clip: tracked without "
-    "it (a marker on a shirt as bright as itself does not stand out)";
+    "the shoulder marker was not found or not followed with the other five: tracked without it "
+    "(a marker on a shirt of its own shade does not stand out)";
 TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& options);
 
 // Writes DIR/landmarks_px.csv and DIR/track.json (atomically).

@@ -183,6 +183,34 @@ TEST_P(MarkerSubset, MeetsTheTrackingBars) {
   }
 }
 
+// A clip without a shoulder marker tracked as a new user would, asking for the default six: the
+// six cannot all be found (or a highlight taken for the shoulder is lost at once), so the other
+// five are tracked, to the same bars, and the result says the shoulder was not found.
+TEST(MarkerSubset, DefaultSixOnAClipWithoutShoulderTracksTheOtherFive) {
+  for (const Case& c : {Case{"five_seed11_ltr_as_six", kFive, false, 11, false},
+                        Case{"five_seed12_rtl_as_six", kFive, false, 12, true}}) {
+    const fs::path dir = Render(c);
+    TrackOptions opt;
+    opt.sampling.native = true;
+    const TrackResult res = TrackVideo(dir / "clip.mp4", opt);
+    const int sh = LandmarkIndex(Landmark::kShoulder);
+    EXPECT_TRUE(res.landmarks_not_found[sh]) << c.name;
+    EXPECT_EQ(LandmarkSetText(res.landmarks), kFive) << c.name;
+    EXPECT_NE(res.verdict, TrackVerdict::kOk) << c.name;
+    ASSERT_FALSE(res.verdict_reasons.empty());
+    EXPECT_EQ(res.verdict_reasons.front(), kShoulderNotFound);
+    WriteTrackOutputs(dir / "track", res, opt);
+    const TrackScore s = ScoreTrackFiles(dir / "track" / "landmarks_px.csv", dir / "truth_px.csv");
+    std::printf("[ figures  ] %s: RMS %.3f px, tracked %.2f %%, swaps %d, wrong-but-tracked %d\n", c.name, s.rms_px,
+                100 * s.tracked_fraction, s.swapped, s.wrong_tracked);
+    EXPECT_EQ(s.swapped, 0) << c.name;
+    EXPECT_EQ(s.wrong_tracked, 0) << c.name;
+    EXPECT_GE(s.tracked_fraction, 0.98) << c.name;
+    EXPECT_LE(s.rms_px, 0.3) << c.name;
+    EXPECT_EQ(res.right_to_left, c.rtl) << c.name;
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(
     Landmarks, MarkerSubset,
     ::testing::Values(Case{"five_seed11_ltr", kFive, false, 11, false}, Case{"five_seed12_rtl", kFive, false, 12, true},
