@@ -455,10 +455,22 @@ std::vector<std::string> ReportWarnings(const PipelineReport& rep, const dynamic
   std::vector<std::string> w;
   const KinematicsResult& kin = rep.kinematics;
   const std::string verdict = ReadTrackVerdict(rep.out);
-  if (verdict == "review") {
-    w.push_back("The tracker asks for a review of this clip (verdict 'review'): look at the flagged frames "
-                "below before trusting the results.");
+  if (verdict == "review" || verdict == "failed") {
+    // Why, in the tracker's words (its first reasons; all of them are in track.json), less those
+    // that are also its warnings (listed next).
+    const std::vector<std::string> tw = TrackWarnings(rep.track);
+    std::string why;
+    int listed = 0;
+    for (const std::string& r : rep.track.verdict_reasons) {
+      if (listed == 3) break;
+      if (std::find(tw.begin(), tw.end(), r) != tw.end()) continue;
+      why += (listed++ ? "; " : ": ") + r;
+    }
+    w.push_back(Cat("The tracker asks for a review of this clip (verdict '", verdict, "'", why,
+                    "): look at the flagged frames below before trusting the results."));
   }
+  // The tracker's own warnings (a landmark tracked without, a camera that moved, video timing).
+  for (const std::string& t : TrackWarnings(rep.track)) w.push_back("Tracking: " + t + ".");
   // Markers missing or gap-filled while the foot is on the ground.
   const auto stances = StanceIntervals(kin);
   for (Landmark l : kAllLandmarks) {

@@ -57,7 +57,8 @@ GaitParameters ComputeGaitParameters(const KinematicsResult& kin);
 std::vector<double> NormaliseToCycle(const std::vector<double>& time_s, const std::vector<double>& values,
                                      double start_s, double end_s, int points = 101);
 
-// Plain-word warnings: tracker verdict `review`, markers lost or filled during a stance, large
+// Plain-word warnings: tracker verdict `review` or `failed` with its first reasons, the tracker's
+// warnings (TrackWarnings: the shoulder tracked without, a camera that moved), markers lost or filled during a stance, large
 // consistent-fit residual, clamped cut-offs, forces not covering the clip, no full gait cycle,
 // segments not computed.
 std::vector<std::string> ReportWarnings(const PipelineReport& rep, const dynamics::ForceRecord* forces,

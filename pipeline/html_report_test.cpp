@@ -4,12 +4,16 @@
 #include "pipeline/html_report.h"
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <random>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "core/error.h"
+#include "pipeline/pipeline.h"
+#include "tracker/tracker.h"
 
 namespace sagitta {
 namespace {
@@ -62,6 +66,25 @@ TEST(HtmlReport, GaitParametersOfAConstructedWalk) {
   EXPECT_NEAR(g.stance_percent, 100 * stance, 1e-9);
   EXPECT_TRUE(std::isnan(g.step_length_m));  // no far foot
   EXPECT_THAT(g.notes, ::testing::Contains(::testing::HasSubstr("far foot")));
+}
+
+// A clip tracked without the shoulder: the report's warnings say so, and why the tracker asks
+// for a review, in its own words.
+TEST(HtmlReport, WarningsCarryTheTrackersVerdictReasonsAndWarnings) {
+  PipelineReport rep;
+  rep.out = std::filesystem::path(::testing::TempDir()) / "report_warnings";
+  std::filesystem::create_directories(rep.out / "track");
+  {
+    std::ofstream(rep.out / "track" / "track.json") << R"({"verdict": "review"})";
+  }
+  rep.track.landmarks = {false, true, true, true, true, true};
+  rep.track.landmarks_not_found[LandmarkIndex(Landmark::kShoulder)] = true;
+  rep.track.verdict = TrackVerdict::kReview;
+  rep.track.verdict_reasons = {kShoulderNotFound, "heel tracked or filled in 85 % of the frames"};
+  const auto w = ReportWarnings(rep, nullptr, dynamics::ForceOptions{});
+  // (The reason that is also a tracker warning is listed once, as the warning.)
+  EXPECT_THAT(w, ::testing::Contains(::testing::HasSubstr("verdict 'review': heel tracked or filled in 85 %")));
+  EXPECT_THAT(w, ::testing::Contains(std::string("Tracking: ") + kShoulderNotFound + "."));
 }
 
 TEST(HtmlReport, MissingChartJsIsNamed) {

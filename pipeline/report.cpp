@@ -83,9 +83,16 @@ fs::path WriteReport(const fs::path& out, const PipelineReport& rep) {
   std::ostringstream md;
   md << "# sagitta run report\n\nThe full report with interactive plots: [report.html](report.html). "
         "Inputs, options and their hashes: [run.json](run.json).\n\n";
+  // The same plain-word warnings as report.html and run.json, first.
+  if (!rep.warnings.empty()) {
+    md << "## Warnings\n\n";
+    for (const std::string& w : rep.warnings) md << "- " << w << "\n";
+    md << "\n";
+  }
   md << "## Tracking\n\n";
   md << "- video: `" << PathRelativeTo(rep.track.video, rep.out).string() << "`, " << rep.track.frames.size() << " frames at "
      << Fmt(rep.track.rate_hz, 2) << " Hz, walking " << (rep.track.right_to_left ? "right to left" : "left to right")
+     << "\n- tracker verdict: " << TrackVerdictName(rep.track.verdict) << " (reasons in `track/track.json`)"
      << "\n\n| landmark | tracked % | filled % | lost % | mean confidence |\n|---|---|---|---|---|\n";
   for (Landmark l : kAllLandmarks) {
     if (!rep.track.landmarks[LandmarkIndex(l)]) continue;  // not in the tracked set (--landmarks)
