@@ -128,7 +128,7 @@ int main(int argc, char** argv) {
         << which << " (caps: lead-in <= " << max_lead_in << " s, duration <= " << max_duration
         << " s, walk after the lead-in <= " << max_walk
         << " s, height <= " << max_height << " px): " << pass << " of " << scored
- << " scored scenes meet every bar; " << cannot
+        << " scored scenes meet every bar; " << cannot
         << " cannot be tracked (a marker other than the shoulder less than " << kMinMarkerContrast
         << " grey levels brighter than its surroundings, `unseen`); median % tracked " << Fmt("%.1f", 100.0 * median) << "; render "
         << Fmt("%.0f", render_total) << " s, track " << Fmt("%.0f", track_total) << " s in total (wall).\n";

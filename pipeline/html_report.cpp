@@ -455,10 +455,11 @@ std::vector<std::string> ReportWarnings(const PipelineReport& rep, const dynamic
   std::vector<std::string> w;
   const KinematicsResult& kin = rep.kinematics;
   const std::string verdict = ReadTrackVerdict(rep.out);
+  // The tracker's own warnings (a landmark tracked without, a camera that moved, video timing).
+  const std::vector<std::string> tw = TrackWarnings(rep.track);
   if (verdict == "review" || verdict == "failed") {
     // Why, in the tracker's words (its first reasons; all of them are in track.json), less those
     // that are also its warnings (listed next).
-    const std::vector<std::string> tw = TrackWarnings(rep.track);
     std::string why;
     int listed = 0;
     for (const std::string& r : rep.track.verdict_reasons) {
@@ -469,8 +470,7 @@ std::vector<std::string> ReportWarnings(const PipelineReport& rep, const dynamic
     w.push_back(Cat("The tracker asks for a review of this clip (verdict '", verdict, "'", why,
                     "): look at the flagged frames below before trusting the results."));
   }
-  // The tracker's own warnings (a landmark tracked without, a camera that moved, video timing).
-  for (const std::string& t : TrackWarnings(rep.track)) w.push_back("Tracking: " + t + ".");
+  for (const std::string& t : tw) w.push_back("Tracking: " + t + ".");
   // Markers missing or gap-filled while the foot is on the ground.
   const auto stances = StanceIntervals(kin);
   for (Landmark l : kAllLandmarks) {

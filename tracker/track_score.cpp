@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <limits>
 #include <map>
+#include <numbers>
 
 #include <opencv2/core.hpp>
 #include <opencv2/videoio.hpp>
@@ -198,7 +199,7 @@ std::array<double, kNumLandmarks> MarkerContrastInVideo(const std::filesystem::p
         }
       std::vector<double> around;
       for (int k = 0; k < 16; ++k) {
-        const double a = k * 2 * 3.14159265358979323846 / 16;
+        const double a = k * 2 * std::numbers::pi / 16;
         const int x = static_cast<int>(std::lround(cx + ring * std::cos(a)));
         const int y = static_cast<int>(std::lround(cy + ring * std::sin(a)));
         if (x >= 0 && y >= 0 && x < bgr.cols && y < bgr.rows) around.push_back(value(x, y));

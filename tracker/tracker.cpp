@@ -379,10 +379,10 @@ void Judge(TrackResult* res) {
       worsen(TrackVerdict::kFailed, what);
     else if (frac < kReviewTrackedFraction)
       worsen(TrackVerdict::kReview, what);
-    res->mean_tracking_score[l] = span ? csum / span : 0.0;
-    if (span && csum / span < kReviewMeanConfidence)
+    const double score = res->mean_tracking_score[l] = span ? csum / span : 0.0;
+    if (span && score < kReviewMeanConfidence)
       worsen(TrackVerdict::kReview,
-             Cat(name, " mean tracking score ", std::lround(100 * csum / span) / 100.0, " (before calibration)"));
+             Cat(name, " mean tracking score ", std::lround(100 * score) / 100.0, " (before calibration)"));
   }
   // A pass tracked over less than a gait cycle cannot be a walk across the view: markers found
   // and lost again (too small, too dim, too blurred for the detector), or a false labelling.
