@@ -417,6 +417,46 @@ cv::Rect2d BodyBox(const std::array<cv::Point2d, kNumLandmarks>& p, const Landma
   return {x0 - grow, y0 - grow, x1 - x0 + 2 * grow, y1 - y0 + 2 * grow};
 }
 
+std::vector<Blob> ExtraMarkersAt(const std::vector<Blob>& blobs, const std::array<Blob, kNumLandmarks>& start,
+                                 const LandmarkSet& set, const std::vector<cv::Point2d>& statics,
+                                 double static_radius_px) {
+  double area_sum = 0;
+  int n = 0;
+  std::array<cv::Point2d, kNumLandmarks> centre{};
+  for (int i = 0; i < kNumLandmarks; ++i) {
+    if (!set[i]) continue;
+    centre[i] = start[i].center;
+    area_sum += start[i].area_px;
+    ++n;
+  }
+  std::vector<Blob> extras;
+  if (n == 0) return extras;
+  const double area = area_sum / n;
+  const cv::Rect2d box = BodyBox(centre, set);
+  for (const Blob& b : blobs) {
+    bool labelled = false;
+    for (int i = 0; i < kNumLandmarks; ++i) labelled |= set[i] && Dist(b.center, start[i].center) < 1e-9;
+    if (labelled || IsStatic(b.center, statics, static_radius_px) || !box.contains(b.center) ||
+        b.area_px > kLabelAreaSpread * area || b.area_px < area / kLabelAreaSpread || b.touches_roi_border)
+      continue;
+    extras.push_back(b);
+  }
+  return extras;
+}
+
+cv::Point2d VelocityToNeighbour(const Blob& s, double t, const std::vector<Blob>* nb, double nb_t) {
+  if (nb == nullptr || nb_t == t) return {0, 0};
+  double bd = 1e30;
+  cv::Point2d q = s.center;
+  for (const Blob& b : *nb) {
+    // Blobs of about the marker's size only (not a hand or a highlight next to it).
+    if (b.area_px > kLabelAreaSpread * s.area_px || b.area_px < s.area_px / kLabelAreaSpread) continue;
+    const double d = Dist(b.center, s.center);
+    if (d < bd) { bd = d; q = b.center; }
+  }
+  return (q - s.center) * (1.0 / (nb_t - t));
+}
+
 void LegTracker::SpawnDecoys(const std::vector<const Blob*>& cand, const std::vector<double>& d2,
                              const Assignment& as, const StepResult& out) {
   // Only while every landmark is tracked: an unclaimed marker-like blob on the body then cannot

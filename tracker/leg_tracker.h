@@ -41,6 +41,19 @@ inline constexpr std::array<std::array<int, 2>, 6> kSegments = {
 inline constexpr double kBodyBoxMargin = 0.1;
 cv::Rect2d BodyBox(const std::array<cv::Point2d, kNumLandmarks>& p, const LandmarkSet& set);
 
+// At labelling (TrackVideo's passes, CheckBothWays), blobs of "about the marker's size" are
+// within this factor of its area, either way.
+inline constexpr double kLabelAreaSpread = 3.0;
+// Extra markers on the body in a labelling frame's `blobs`: moving (not within static_radius_px
+// of `statics`), not one of the labelled `start` blobs (those of `set`), of about the markers'
+// mean size, not cut by the searched region's border, inside the labelled markers' BodyBox.
+std::vector<Blob> ExtraMarkersAt(const std::vector<Blob>& blobs, const std::array<Blob, kNumLandmarks>& start,
+                                 const LandmarkSet& set, const std::vector<cv::Point2d>& statics,
+                                 double static_radius_px);
+// The velocity (px/s) of blob `s` of the frame at time `t`: towards the nearest blob of about
+// its size in a neighbouring frame (`nb`, at time `nb_t`); zero without one.
+cv::Point2d VelocityToNeighbour(const Blob& s, double t, const std::vector<Blob>* nb, double nb_t);
+
 // Tracks the labelled markers (the six, or the subset in TrackOptions::landmarks: absent
 // landmarks are never searched, assigned or reported, and body-model checks apply to the
 // segments with both ends present) through a sequence of candidate sets (time increasing; the

@@ -247,7 +247,22 @@ void WriteTrackOutputs(const std::filesystem::path& dir, const TrackResult& res,
                  {"detection", res.detection_level > 0 ? "adaptive (top-hat over the local background)"
                                                       : "fixed threshold / HSV range"}};
   nlohmann::json passes = nlohmann::json::array();
-  for (const TrackPass& p : res.passes)
+  for (const TrackPass& p : res.passes) {
+    nlohmann::json apart = nlohmann::json::object(), kept = nlohmann::json::object();
+    for (int l = 0; l < kNumLandmarks; ++l)
+      if (res.landmarks[l]) {
+        apart[std::string(LandmarkName(kAllLandmarks[l]))] = p.both_ways.disagreed[l];
+        kept[std::string(LandmarkName(kAllLandmarks[l]))] = p.both_ways.kept_forward[l];
+      }
+    nlohmann::json both = {{"checked", p.both_ways.checked},
+                           {"note", p.both_ways.note},
+                           {"compared_marker_frames", p.both_ways.compared},
+                           {"disagreed_marker_frames", apart},
+                           {"kept_forward_marker_frames", kept}};
+    if (p.both_ways.checked) {
+      both["label_frame"] = p.both_ways.label_frame;
+      both["walking_direction"] = p.both_ways.right_to_left ? "right_to_left" : "left_to_right";
+    }
     passes.push_back({{"first_frame", p.first_frame},
                       {"last_frame", p.last_frame},
                       {"first_time_s", p.first_time_s},
@@ -256,7 +271,9 @@ void WriteTrackOutputs(const std::filesystem::path& dir, const TrackResult& res,
                       {"walking_direction", p.right_to_left ? "right_to_left" : "left_to_right"},
                       {"walking_direction_evidence", p.direction_evidence},
                       {"labels", p.labels_from_user ? "user" : "automatic"},
-                      {"unlabelled_markers", p.unlabelled_markers}});
+                      {"unlabelled_markers", p.unlabelled_markers},
+                      {"both_ways", both}});
+  }
   j["passes"] = passes;
   j["options"] = {{"rate", opt.sampling.native ? std::string("native") : Cat(opt.sampling.rate_hz)},
                   {"marker", MarkerKindName(opt.detector.marker)},
@@ -279,6 +296,10 @@ std::vector<std::string> TrackWarnings(const TrackResult& res) {
   std::vector<std::string> w;
   if (!res.timing.warning.empty()) w.push_back(res.timing.warning);
   if (res.landmarks_not_found[LandmarkIndex(Landmark::kShoulder)]) w.push_back(kShoulderNotFound);
+  for (size_t p = 0; p < res.passes.size(); ++p)
+    if (!res.passes[p].both_ways.checked)
+      w.push_back(Cat("pass ", p + 1, " ", res.passes[p].both_ways.note,
+                      ": its positions rest on one labelling and one tracking direction"));
   if (res.camera.moved)
     w.push_back(Cat(CameraMovedText(res.camera.max_shift_px), ": positions are in image coordinates; "
                     "a calibration of a fixed camera cannot map them to metres"));

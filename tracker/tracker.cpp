@@ -11,6 +11,7 @@
 #include "core/error.h"
 #include "core/landmark_table.h"
 #include "tracker/acquisition.h"
+#include "tracker/both_ways.h"
 #include "tracker/change_gate.h"
 #include "tracker/confidence.h"
 #include "tracker/leg_tracker.h"
@@ -324,9 +325,13 @@ constexpr double kReviewMeanConfidence = 0.6;
 constexpr double kReviewPassS = 0.8;
 // Frames outside every pass with six or more moving blobs, for longer than this (s): review.
 constexpr double kReviewUnlabelledMovingS = 0.5;
-// Initial velocities: the neighbouring frame's nearest blob within this factor of the marker's
-// area (either way).
-constexpr double kLabelAreaSpread = 3.0;
+// The box whose blobs a tracked frame keeps for the check both ways: the forward search windows
+// and the markers, grown by this fraction of its larger side (room for the second tracking's
+// windows where it follows other blobs than the forward one).
+constexpr double kBothWaysBoxMargin = 0.25;
+// A pass whose two trackings disagree on more than this fraction of the marker-frames they
+// compare: review (the disagreeing ones are not `tracked` either way).
+constexpr double kReviewBothWaysFraction = 0.01;
 // White markers whose peaks reach this are saturated: retro-reflective (or overexposed).
 constexpr double kSaturatedPeak = 250.0;
 
@@ -400,6 +405,20 @@ void Judge(TrackResult* res) {
     if (span < kReviewPassS)
       worsen(TrackVerdict::kReview, Cat("pass ", p + 1, " has half the markers or more tracked over ",
                                         std::lround(100 * span) / 100.0, " s only (less than a gait cycle)"));
+  }
+  // The check both ways (tracker/both_ways.h): where the two trackings disagree neither is
+  // trusted; more than a few such marker-frames say a labelling or a stretch of tracking was wrong.
+  for (size_t p = 0; p < res->passes.size(); ++p) {
+    const BothWaysCheck& bw = res->passes[p].both_ways;
+    if (!bw.checked || bw.compared == 0) continue;
+    const long long apart = bw.DisagreedTotal();
+    if (apart <= kReviewBothWaysFraction * static_cast<double>(bw.compared)) continue;
+    std::string which;
+    for (int l = 0; l < kNumLandmarks; ++l)
+      if (bw.disagreed[l] > 0) which += Cat(which.empty() ? "" : ", ", LandmarkName(kAllLandmarks[l]), " ", bw.disagreed[l]);
+    worsen(TrackVerdict::kReview, Cat("pass ", p + 1, ": tracked again from a second labelling, ", apart, " of ",
+                                      bw.compared, " marker-frames disagree by more than 3 px (", which,
+                                      "): not tracked there"));
   }
   // As many moving marker-like blobs as landmarks (or more) in frames no pass covers, for longer than the bar: the
   // subject was probably in view but not labelled there (acquisition late or a pass missed).
@@ -490,6 +509,10 @@ TrackResult TrackVideoOnce(const std::filesystem::path& video, const TrackOption
   };
 
   int chosen = -1;  // the cue decided on at the first pass
+  // The current pass's detections (tracker/both_ways.h: checked when the pass ends): the
+  // acquisition window's whole-frame blobs, then per tracked frame the blobs of the body's box.
+  std::vector<FrameDetections> pass_frames;
+  double pass_min_level = 0.0;
   std::unique_ptr<LegTracker> leg;
   std::vector<cv::Point2d> statics;  // of the current pass (LegTracker keeps a reference)
   std::vector<cv::Point2d> known_statics;
@@ -564,48 +587,21 @@ TrackResult TrackVideoOnce(const std::filesystem::path& video, const TrackOption
         std::erase_if(fd.blobs, [&](const Blob& b) { return b.contrast < kAcceptedContrastOfLevel * level; });
     }
 
-    // Extra markers on the body: moving blobs of the labelling frame, not labelled, of about
-    // the markers' size, inside the labelled markers' BodyBox (tracker/leg_tracker.h).
-    std::vector<Blob> extras;
-    {
-      double area_sum = 0;
-      std::array<cv::Point2d, kNumLandmarks> centre{};
-      for (int i = 0; i < kNumLandmarks; ++i) {
-        if (!set[i]) continue;
-        centre[i] = start[i].center;
-        area_sum += start[i].area_px;
-      }
-      const double area = area_sum / n_set;
-      const cv::Rect2d box = BodyBox(centre, set);
-      for (const Blob& b : buf[label_k].blobs) {
-        bool labelled = false;
-        for (int i = 0; i < kNumLandmarks; ++i) labelled |= set[i] && Dist(b.center, start[i].center) < 1e-9;
-        if (labelled || IsStatic(b.center, statics, opt.static_radius_px) || !box.contains(b.center) ||
-            b.area_px > kLabelAreaSpread * area || b.area_px < area / kLabelAreaSpread || b.touches_roi_border)
-          continue;
-        extras.push_back(b);
-      }
-    }
-    // Initial velocities from the neighbouring frame's nearest blobs (when there is one).
-    std::array<cv::Point2d, kNumLandmarks> vel{};
-    std::vector<cv::Point2d> extra_vel(extras.size());
+    // Extra markers on the body (tracker/leg_tracker.h), and initial velocities from the
+    // neighbouring frame's nearest blobs (when there is one).
+    const std::vector<Blob> extras = ExtraMarkersAt(buf[label_k].blobs, start, set, statics, opt.static_radius_px);
     const int nb = label_k + 1 < static_cast<int>(buf.size()) ? label_k + 1 : label_k - 1;
     auto velocity_of = [&](const Blob& s) {
-      if (nb < 0 || nb == label_k) return cv::Point2d(0, 0);
-      const double dt = buf[nb].time_s - buf[label_k].time_s;
-      double bd = 1e30;
-      cv::Point2d q = s.center;
-      for (const Blob& b : buf[nb].blobs) {
-        // Blobs of about the marker's size only (not a hand or a highlight next to it).
-        if (b.area_px > kLabelAreaSpread * s.area_px || b.area_px < s.area_px / kLabelAreaSpread) continue;
-        const double d = Dist(b.center, s.center);
-        if (d < bd) { bd = d; q = b.center; }
-      }
-      return (q - s.center) * (1.0 / dt);
+      return nb < 0 || nb == label_k ? cv::Point2d(0, 0)
+                                     : VelocityToNeighbour(s, buf[label_k].time_s, &buf[nb].blobs, buf[nb].time_s);
     };
+    std::array<cv::Point2d, kNumLandmarks> vel{};
+    std::vector<cv::Point2d> extra_vel(extras.size());
     for (int i = 0; i < kNumLandmarks; ++i)
       if (set[i]) vel[i] = velocity_of(start[i]);
     for (size_t e = 0; e < extras.size(); ++e) extra_vel[e] = velocity_of(extras[e]);
+    pass_frames.assign(buf.begin(), buf.end());
+    pass_min_level = min_level;
     std::vector<TrackedFrame> before;
     {
       std::array<cv::Point2d, kNumLandmarks> vneg;
@@ -656,6 +652,18 @@ TrackResult TrackVideoOnce(const std::filesystem::path& video, const TrackOption
       res.frames.push_back(std::move(f));
     }
     cues[c].acq.reset();
+  };
+
+  // The pass has ended: tracked again from a second labelling near its end (CheckBothWays);
+  // positions the two trackings disagree on are not `tracked`.
+  auto finish_pass = [&]() {
+    std::vector<TrackedFrame*> mine;
+    for (TrackedFrame& fr : res.frames)
+      if (fr.pass == pass) mine.push_back(&fr);
+    TrackPass& tp = res.passes.back();
+    tp.both_ways = CheckBothWays(pass_frames, mine, tp.label_frame, tp.right_to_left, statics, pass_min_level, th,
+                                 opt, image);
+    pass_frames.clear();
   };
 
   // The user's labels: the blobs nearest to them in their frame (of the first cue that has all).
@@ -804,14 +812,50 @@ TrackResult TrackVideoOnce(const std::filesystem::path& video, const TrackOption
     BlobDetector& det = cues[chosen].detector;
     const std::vector<SearchWindow> windows = leg->Predict(f.time_s, image);
     ++since_full;
+    const double kept_level = leg->FullFrameLevel();
+    bool whole = false;
     if (leg->NeedsFullFrame() && since_full >= opt.reacquire_every) {
       since_full = 0;
-      det.Detect(bgr, full, &f.blobs, leg->FullFrameLevel());
+      det.Detect(bgr, full, &f.blobs, kept_level);
       ++res.full_frame_detections;
+      whole = true;
     } else {
       for (const SearchWindow& w : windows) det.Detect(bgr, w.rect, &f.blobs, w.level);
     }
     StepResult r = leg->Update(f.blobs);
+    {
+      // For the check both ways: the blobs of the body's box (the forward windows and the
+      // markers' positions, grown by kBothWaysBoxMargin of its larger side) at the lowest
+      // marker level.
+      FrameDetections kept{f.frame, f.time_s, f.missed_before, {}};
+      if (whole) {
+        kept.blobs = f.blobs;
+      } else {
+        // Inside the forward windows the forward's own blobs (the same segmentation at each
+        // marker's own level); the rest of the box at the lowest marker level.
+        kept.blobs = f.blobs;
+        cv::Rect2d box;
+        bool any = false;
+        auto grow = [&](const cv::Rect2d& b) { box = any ? (box | b) : b; any = true; };
+        for (const SearchWindow& w : windows) grow(cv::Rect2d(w.rect));
+        for (int i = 0; i < kNumLandmarks; ++i)
+          if (set[i] && std::isfinite(r.points[i].p.x)) grow(cv::Rect2d(r.points[i].p, cv::Size2d(1, 1)));
+        if (any) {
+          const double m = kBothWaysBoxMargin * std::max(box.width, box.height);
+          const cv::Rect grown(cv::Point(static_cast<int>(std::floor(box.x - m)), static_cast<int>(std::floor(box.y - m))),
+                               cv::Point(static_cast<int>(std::ceil(box.br().x + m)), static_cast<int>(std::ceil(box.br().y + m))));
+          const cv::Rect roi = grown & full;
+          std::vector<Blob> around;
+          if (roi.area() > 0) det.Detect(bgr, roi, &around, kept_level);
+          for (Blob& b : around) {
+            bool inside = false;
+            for (const SearchWindow& w : windows) inside |= cv::Rect2d(w.rect).contains(b.center);
+            if (!inside) kept.blobs.push_back(std::move(b));
+          }
+        }
+      }
+      pass_frames.push_back(std::move(kept));
+    }
     TrackedFrame tf;
     tf.pass = pass;
     tf.frame = f.frame;
@@ -822,6 +866,7 @@ TrackResult TrackVideoOnce(const std::filesystem::path& video, const TrackOption
     res.frames.push_back(std::move(tf));
     if (leg->AllLostFor(opt.pass_end_s)) {
       // The subject has left the view: acquisition again (a later pass).
+      finish_pass();
       leg.reset();
       new_acquisitions();
     }
@@ -845,6 +890,7 @@ TrackResult TrackVideoOnce(const std::filesystem::path& video, const TrackOption
       for (const FrameDetections& e : cues[chosen].acq->frames())
         no_subject(e, moving_blobs(e, cues[chosen].acq->statics()));
   }
+  if (leg) finish_pass();
   if (res.passes.empty()) {
     const double searched = res.frames.empty() ? 0.0 : res.frames.back().time_s - res.frames.front().time_s;
     size_t max_any = 0, max_moving = 0;

@@ -156,6 +156,20 @@ struct LandmarkSummary {
   double mean_confidence = 0.0;  // over tracked and filled frames
 };
 
+// A pass tracked both ways (tracker/both_ways.h): the marker-frames whose forward position was
+// compared with the second tracking, and those found apart (then not `tracked`).
+struct BothWaysCheck {
+  bool checked = false;
+  std::string note;             // how the pass was checked, or why it could not be
+  long long label_frame = -1;   // the check's own labelling frame
+  bool right_to_left = false;   // the check's walking direction
+  long long compared = 0;       // tracked both ways
+  std::array<long long, kNumLandmarks> disagreed{};  // of those, further apart than the bar
+  // Apart too, but kept: the forward tracking connects both labellings, the second does not.
+  std::array<long long, kNumLandmarks> kept_forward{};
+  long long DisagreedTotal() const;
+};
+
 // One walk through the view: from its first to its last tracked frame.
 struct TrackPass {
   long long first_frame = -1, last_frame = -1, label_frame = -1;
@@ -166,6 +180,7 @@ struct TrackPass {
   // Moving marker-like blobs on the body in the labelling frame that are not landmarks (extra
   // markers: pelvis, thigh or shank clusters): followed as unlabelled, never output.
   int unlabelled_markers = 0;
+  BothWaysCheck both_ways;
 };
 
 enum class TrackVerdict { kOk, kReview, kFailed };
