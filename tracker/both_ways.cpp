@@ -69,7 +69,7 @@ BothWaysCheck CheckBothWays(const std::vector<FrameDetections>& frames,
   if (set[LandmarkIndex(Landmark::kHeel)] && set[LandmarkIndex(Landmark::kMetatarsal)])
     std::swap(start[LandmarkIndex(Landmark::kHeel)], start[LandmarkIndex(Landmark::kMetatarsal)]);
   const std::vector<Blob> extras = ExtraMarkersAt(frames[kb].blobs, start, set, statics, opt.static_radius_px);
-  const size_t nb = kb + 1 < frames.size() ? kb + 1 : kb - 1;
+  const size_t nb = kb + 1 < frames.size() ? kb + 1 : (kb > 0 ? kb - 1 : kb);  // == kb: no neighbour
   auto velocity_of = [&](const Blob& s) {
     return nb == kb ? cv::Point2d(0, 0)
                     : VelocityToNeighbour(s, frames[kb].time_s, &frames[nb].blobs, frames[nb].time_s);
