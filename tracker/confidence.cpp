@@ -9,23 +9,26 @@
 namespace sagitta {
 namespace {
 
-// Knots {raw, P(within 1 px)}, raw every 0.1. Fitted 22 Dec 2026 (bench/confidence_calibration
+// Knots {raw, P(within 1 px)}, raw every 0.1. First fitted 22 Dec 2026 (bench/confidence_calibration
 // fit) on the 8,655 tracked marker-frames of sweep seeds 1-30 (docs/tracker_sweep.md: lead-in
-// <= 2 s, 4 s of walk, <= 1080p); checked on seeds 31-60 (6,503 marker-frames). (The tool
-// now pools equal scores before the fit, so its result no longer depends on the order of the
-// marker-frames; refitted so, the knots move by at most 0.014, at raw 0.1.) The top is
-// nearly flat: above raw 0.7 the tracker's own measure no longer tells marker-frames apart.
+// <= 2 s, 4 s of walk, <= 1080p), checked on seeds 31-60. Refitted the same day after the check
+// both ways (tracker/both_ways.h) had removed most wrongly labelled marker-frames, which the
+// first map had to price in: the fit of P(within 1 px) on the first map's reported confidence
+// (8,762 tracked marker-frames of seeds 1-30 tracked with the check), composed with that map at
+// the knots; checked on seeds 31-60 and 61-120 (docs/tracker_sweep.md, "Confidence"). Below raw
+// 0.3 it rests on a few dozen marker-frames. The top is flat: above raw 0.7 the tracker's own
+// measure no longer tells marker-frames apart.
 constexpr std::array<std::array<double, 2>, 11> kKnots = {{{0.0, 0.000},
-                                                           {0.1, 0.284},
-                                                           {0.2, 0.501},
-                                                           {0.3, 0.571},
-                                                           {0.4, 0.643},
-                                                           {0.5, 0.827},
-                                                           {0.6, 0.883},
-                                                           {0.7, 0.918},
-                                                           {0.8, 0.924},
-                                                           {0.9, 0.924},
-                                                           {1.0, 0.926}}};
+                                                           {0.1, 0.565},
+                                                           {0.2, 0.738},
+                                                           {0.3, 0.754},
+                                                           {0.4, 0.766},
+                                                           {0.5, 0.914},
+                                                           {0.6, 0.960},
+                                                           {0.7, 0.974},
+                                                           {0.8, 0.974},
+                                                           {0.9, 0.974},
+                                                           {1.0, 0.974}}};
 
 }  // namespace
 

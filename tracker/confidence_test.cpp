@@ -24,9 +24,9 @@ TEST(CalibratedConfidence, IsMonotoneWithinTheUnitInterval) {
 }
 
 TEST(CalibratedConfidence, InterpolatesTheFittedKnotsAndClamps) {
-  // Knots of the fit (tracker/confidence.cpp): raw 0.5 -> 0.827, raw 0.6 -> 0.883.
-  EXPECT_NEAR(CalibratedConfidence(0.5), 0.827, 1e-12);
-  EXPECT_NEAR(CalibratedConfidence(0.55), 0.5 * (0.827 + 0.883), 1e-12);
+  // Knots of the fit (tracker/confidence.cpp): raw 0.5 -> 0.914, raw 0.6 -> 0.960.
+  EXPECT_NEAR(CalibratedConfidence(0.5), 0.914, 1e-12);
+  EXPECT_NEAR(CalibratedConfidence(0.55), 0.5 * (0.914 + 0.960), 1e-12);
   EXPECT_DOUBLE_EQ(CalibratedConfidence(-0.2), CalibratedConfidence(0.0));
   EXPECT_DOUBLE_EQ(CalibratedConfidence(1.7), CalibratedConfidence(1.0));
   EXPECT_THROW(CalibratedConfidence(std::nan("")), std::logic_error);
