@@ -325,9 +325,9 @@ constexpr double kReviewMeanConfidence = 0.6;
 constexpr double kReviewPassS = 0.8;
 // Frames outside every pass with six or more moving blobs, for longer than this (s): review.
 constexpr double kReviewUnlabelledMovingS = 0.5;
-// The box whose blobs a tracked frame keeps for the check both ways: the forward search windows
-// and the markers, grown by this fraction of its larger side (room for the second tracking's
-// windows where it follows other blobs than the forward one).
+// The box whose blobs a tracked frame keeps for the check both ways (beyond the forward windows'
+// own): the forward search windows and the markers, grown by this fraction of its larger side
+// (room for the second tracking's windows where it follows other blobs than the forward one).
 constexpr double kBothWaysBoxMargin = 0.25;
 // A pass whose two trackings disagree on more than this fraction of the marker-frames they
 // compare: review (the disagreeing ones are not `tracked` either way).
@@ -824,34 +824,27 @@ TrackResult TrackVideoOnce(const std::filesystem::path& video, const TrackOption
     }
     StepResult r = leg->Update(f.blobs);
     {
-      // For the check both ways: the blobs of the body's box (the forward windows and the
-      // markers' positions, grown by kBothWaysBoxMargin of its larger side) at the lowest
+      // For the check both ways (finish_pass): the forward's own blobs (inside its windows, at
+      // each marker's own level, or the whole frame), and the rest of the body's box (the
+      // windows and the markers, grown by kBothWaysBoxMargin of its larger side) at the lowest
       // marker level.
-      FrameDetections kept{f.frame, f.time_s, f.missed_before, {}};
-      if (whole) {
-        kept.blobs = f.blobs;
-      } else {
-        // Inside the forward windows the forward's own blobs (the same segmentation at each
-        // marker's own level); the rest of the box at the lowest marker level.
-        kept.blobs = f.blobs;
-        cv::Rect2d box;
-        bool any = false;
-        auto grow = [&](const cv::Rect2d& b) { box = any ? (box | b) : b; any = true; };
-        for (const SearchWindow& w : windows) grow(cv::Rect2d(w.rect));
-        for (int i = 0; i < kNumLandmarks; ++i)
-          if (set[i] && std::isfinite(r.points[i].p.x)) grow(cv::Rect2d(r.points[i].p, cv::Size2d(1, 1)));
-        if (any) {
-          const double m = kBothWaysBoxMargin * std::max(box.width, box.height);
-          const cv::Rect grown(cv::Point(static_cast<int>(std::floor(box.x - m)), static_cast<int>(std::floor(box.y - m))),
-                               cv::Point(static_cast<int>(std::ceil(box.br().x + m)), static_cast<int>(std::ceil(box.br().y + m))));
-          const cv::Rect roi = grown & full;
-          std::vector<Blob> around;
-          if (roi.area() > 0) det.Detect(bgr, roi, &around, kept_level);
-          for (Blob& b : around) {
-            bool inside = false;
-            for (const SearchWindow& w : windows) inside |= cv::Rect2d(w.rect).contains(b.center);
-            if (!inside) kept.blobs.push_back(std::move(b));
-          }
+      FrameDetections kept{f.frame, f.time_s, f.missed_before, f.blobs};
+      cv::Rect2d box;
+      bool any = false;
+      auto grow = [&](const cv::Rect2d& b) { box = any ? (box | b) : b; any = true; };
+      for (const SearchWindow& w : windows) grow(cv::Rect2d(w.rect));
+      for (int i = 0; i < kNumLandmarks; ++i)
+        if (set[i] && std::isfinite(r.points[i].p.x)) grow(cv::Rect2d(r.points[i].p, cv::Size2d(1, 1)));
+      if (!whole && any) {
+        const double m = kBothWaysBoxMargin * std::max(box.width, box.height);
+        const cv::Rect grown(cv::Point(static_cast<int>(std::floor(box.x - m)), static_cast<int>(std::floor(box.y - m))),
+                             cv::Point(static_cast<int>(std::ceil(box.br().x + m)), static_cast<int>(std::ceil(box.br().y + m))));
+        std::vector<Blob> around;
+        if (const cv::Rect roi = grown & full; roi.area() > 0) det.Detect(bgr, roi, &around, kept_level);
+        for (Blob& b : around) {
+          bool inside = false;
+          for (const SearchWindow& w : windows) inside |= cv::Rect2d(w.rect).contains(b.center);
+          if (!inside) kept.blobs.push_back(std::move(b));
         }
       }
       pass_frames.push_back(std::move(kept));
