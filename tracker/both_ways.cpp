@@ -78,14 +78,10 @@ std::vector<Points> TrackAgain(const std::vector<FrameDetections>& frames, const
   const size_t kb = l.k;
   const std::vector<Blob> extras = ExtraMarkersAt(frames[kb].blobs, l.start, set, statics, opt.static_radius_px);
   const size_t nb = kb + 1 < frames.size() ? kb + 1 : (kb > 0 ? kb - 1 : kb);  // == kb: no neighbour
-  auto velocity_of = [&](const Blob& s) {
-    return nb == kb ? cv::Point2d(0, 0)
-                    : VelocityToNeighbour(s, frames[kb].time_s, &frames[nb].blobs, frames[nb].time_s);
-  };
-  std::array<cv::Point2d, kNumLandmarks> vel{};
-  std::vector<cv::Point2d> extra_vel(extras.size());
+  StartVelocities sv = VelocitiesToNeighbour(l.start, set, extras, frames[kb].time_s,
+                                             nb != kb ? &frames[nb].blobs : nullptr, frames[nb].time_s);
   for (int i = 0; i < kNumLandmarks; ++i) {
-    if (!set[i]) continue;
+    if (!set[i] || nb == kb) continue;
     // Where the forward tracking has this marker on the same blob here and in the neighbouring
     // frame, its motion between the two is the velocity (only the start of the second tracking's
     // filter: its labels and positions stay its own); else the nearest blob of the marker's size
@@ -93,21 +89,18 @@ std::vector<Points> TrackAgain(const std::vector<FrameDetections>& frames, const
     // can be its neighbour's).
     const TrackedPoint& here = tracked[kb]->points[i];
     const TrackedPoint& there = tracked[nb]->points[i];
-    if (nb != kb && here.status == MarkerStatus::kTracked && there.status == MarkerStatus::kTracked &&
+    if (here.status == MarkerStatus::kTracked && there.status == MarkerStatus::kTracked &&
         std::hypot(here.p.x - l.start[i].center.x, here.p.y - l.start[i].center.y) <= bw.max_disagreement_px)
-      vel[i] = (there.p - here.p) * (1.0 / (frames[nb].time_s - frames[kb].time_s));
-    else
-      vel[i] = velocity_of(l.start[i]);
+      sv.landmarks[i] = (there.p - here.p) * (1.0 / (frames[nb].time_s - frames[kb].time_s));
   }
-  for (size_t e = 0; e < extras.size(); ++e) extra_vel[e] = velocity_of(extras[e]);
 
   std::vector<Points> second(frames.size());
   for (int i = 0; i < kNumLandmarks; ++i)
     if (set[i]) second[kb][i] = TrackedPoint{l.start[i].center, MarkerStatus::kTracked, 1.0};
   for (int dir : {-1, 1}) {
-    std::array<cv::Point2d, kNumLandmarks> v = vel;
+    std::array<cv::Point2d, kNumLandmarks> v = sv.landmarks;
     for (cv::Point2d& q : v) q *= dir;
-    std::vector<cv::Point2d> ev = extra_vel;
+    std::vector<cv::Point2d> ev = sv.extras;
     for (cv::Point2d& q : ev) q *= dir;
     LegTracker leg(opt, l.start, dir * frames[kb].time_s, v, statics, min_level, extras, ev);
     for (long long k = static_cast<long long>(kb) + dir; k >= 0 && k < static_cast<long long>(frames.size());

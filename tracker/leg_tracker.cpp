@@ -444,17 +444,26 @@ std::vector<Blob> ExtraMarkersAt(const std::vector<Blob>& blobs, const std::arra
   return extras;
 }
 
-cv::Point2d VelocityToNeighbour(const Blob& s, double t, const std::vector<Blob>* nb, double nb_t) {
-  if (nb == nullptr || nb_t == t) return {0, 0};
-  double bd = 1e30;
-  cv::Point2d q = s.center;
-  for (const Blob& b : *nb) {
-    // Blobs of about the marker's size only (not a hand or a highlight next to it).
-    if (b.area_px > kLabelAreaSpread * s.area_px || b.area_px < s.area_px / kLabelAreaSpread) continue;
-    const double d = Dist(b.center, s.center);
-    if (d < bd) { bd = d; q = b.center; }
-  }
-  return (q - s.center) * (1.0 / (nb_t - t));
+StartVelocities VelocitiesToNeighbour(const std::array<Blob, kNumLandmarks>& start, const LandmarkSet& set,
+                                      const std::vector<Blob>& extras, double t, const std::vector<Blob>* nb,
+                                      double nb_t) {
+  auto velocity_of = [&](const Blob& s) {
+    if (nb == nullptr || nb_t == t) return cv::Point2d(0, 0);
+    double bd = 1e30;
+    cv::Point2d q = s.center;
+    for (const Blob& b : *nb) {
+      // Blobs of about the marker's size only (not a hand or a highlight next to it).
+      if (b.area_px > kLabelAreaSpread * s.area_px || b.area_px < s.area_px / kLabelAreaSpread) continue;
+      const double d = Dist(b.center, s.center);
+      if (d < bd) { bd = d; q = b.center; }
+    }
+    return (q - s.center) * (1.0 / (nb_t - t));
+  };
+  StartVelocities v;
+  for (int i = 0; i < kNumLandmarks; ++i)
+    if (set[i]) v.landmarks[i] = velocity_of(start[i]);
+  for (const Blob& e : extras) v.extras.push_back(velocity_of(e));
+  return v;
 }
 
 void LegTracker::SpawnDecoys(const std::vector<const Blob*>& cand, const std::vector<double>& d2,

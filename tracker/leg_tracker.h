@@ -50,9 +50,16 @@ inline constexpr double kLabelAreaSpread = 3.0;
 std::vector<Blob> ExtraMarkersAt(const std::vector<Blob>& blobs, const std::array<Blob, kNumLandmarks>& start,
                                  const LandmarkSet& set, const std::vector<cv::Point2d>& statics,
                                  double static_radius_px);
-// The velocity (px/s) of blob `s` of the frame at time `t`: towards the nearest blob of about
-// its size in a neighbouring frame (`nb`, at time `nb_t`); zero without one.
-cv::Point2d VelocityToNeighbour(const Blob& s, double t, const std::vector<Blob>* nb, double nb_t);
+// Initial velocities (px/s) of a labelling frame's markers (at time `t`): each labelled blob of
+// `set` in `start`, and each of `extras`, towards the nearest blob of about its size in a
+// neighbouring frame (`nb`, at time `nb_t`); zero without one (`nb` null).
+struct StartVelocities {
+  std::array<cv::Point2d, kNumLandmarks> landmarks{};  // zero for landmarks not in the set
+  std::vector<cv::Point2d> extras;                     // one per extra marker
+};
+StartVelocities VelocitiesToNeighbour(const std::array<Blob, kNumLandmarks>& start, const LandmarkSet& set,
+                                      const std::vector<Blob>& extras, double t, const std::vector<Blob>* nb,
+                                      double nb_t);
 
 // Tracks the labelled markers (the six, or the subset in TrackOptions::landmarks: absent
 // landmarks are never searched, assigned or reported, and body-model checks apply to the

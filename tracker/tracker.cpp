@@ -417,7 +417,8 @@ void Judge(TrackResult* res) {
     for (int l = 0; l < kNumLandmarks; ++l)
       if (bw.disagreed[l] > 0) which += Cat(which.empty() ? "" : ", ", LandmarkName(kAllLandmarks[l]), " ", bw.disagreed[l]);
     worsen(TrackVerdict::kReview, Cat("pass ", p + 1, ": tracked again from a second labelling, ", apart, " of ",
-                                      bw.compared, " marker-frames disagree by more than 3 px (", which,
+                                      bw.compared, " marker-frames disagree by more than ",
+                                      BothWaysOptions{}.max_disagreement_px, " px (", which,
                                       "): not tracked there"));
   }
   // As many moving marker-like blobs as landmarks (or more) in frames no pass covers, for longer than the bar: the
@@ -591,15 +592,11 @@ TrackResult TrackVideoOnce(const std::filesystem::path& video, const TrackOption
     // neighbouring frame's nearest blobs (when there is one).
     const std::vector<Blob> extras = ExtraMarkersAt(buf[label_k].blobs, start, set, statics, opt.static_radius_px);
     const int nb = label_k + 1 < static_cast<int>(buf.size()) ? label_k + 1 : label_k - 1;
-    auto velocity_of = [&](const Blob& s) {
-      return nb < 0 || nb == label_k ? cv::Point2d(0, 0)
-                                     : VelocityToNeighbour(s, buf[label_k].time_s, &buf[nb].blobs, buf[nb].time_s);
-    };
-    std::array<cv::Point2d, kNumLandmarks> vel{};
-    std::vector<cv::Point2d> extra_vel(extras.size());
-    for (int i = 0; i < kNumLandmarks; ++i)
-      if (set[i]) vel[i] = velocity_of(start[i]);
-    for (size_t e = 0; e < extras.size(); ++e) extra_vel[e] = velocity_of(extras[e]);
+    const bool has_nb = nb >= 0 && nb != label_k;
+    const StartVelocities sv = VelocitiesToNeighbour(start, set, extras, buf[label_k].time_s,
+                                                     has_nb ? &buf[nb].blobs : nullptr, has_nb ? buf[nb].time_s : 0.0);
+    const std::array<cv::Point2d, kNumLandmarks>& vel = sv.landmarks;
+    const std::vector<cv::Point2d>& extra_vel = sv.extras;
     pass_frames.assign(buf.begin(), buf.end());
     pass_min_level = min_level;
     std::vector<TrackedFrame> before;
