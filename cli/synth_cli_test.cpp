@@ -107,7 +107,7 @@ TEST(SynthCli, HelpListsTheOptions) {
   EXPECT_EQ(r.code, 0);
   for (const char* flag : {"--width", "--height", "--fps", "--direction", "--marker", "--marker-color",
                            "--marker-size-mm", "--marker-size-px", "--noise", "--occlusion", "--no-occlusion",
-                           "--duration", "--seed", "--skin-artefact", "--random-scene", "--print-scene"}) {
+                           "--duration", "--seed", "--skin-artefact", "--plate-force", "--random-scene", "--print-scene"}) {
     EXPECT_THAT(r.output, HasSubstr(flag));
   }
 }

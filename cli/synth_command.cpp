@@ -71,6 +71,10 @@ void AddSynthCommand(CLI::App& root) {
                   "Soft-tissue artefact of the skin markers: small (a few mm), realistic (7-20 mm "
                   "peak-to-peak, as on people) or none")
       ->capture_default_str();
+  cmd->add_option("--plate-force", o.plate_force,
+                  "Force plate: motion_band (Winter's stance in the motion's Fourier band, consistent with it) or "
+                  "as_measured (Winter's samples, heel-strike transient included)")
+      ->capture_default_str();
   cmd->add_flag("!--no-calib", o.calibration_images, "Skip the calibration images (calib/)");
   cmd->add_option("--landmarks", args->landmarks,
                   "The landmarks carrying a marker, comma-separated (default all six); truth_px.csv has "

@@ -38,12 +38,15 @@ TEST(SkinArtefactTruth, DefaultsOnHeldOutSeedsTrackedFromVideo) {
     EXPECT_LE(s.angle_rms_deg[2], 2.5) << "ankle angle, seed " << seed;
     EXPECT_LE(s.moment_rms_pct[0], 10.0) << "ankle moment, seed " << seed;
     EXPECT_LE(s.moment_rms_pct[1], 10.0) << "knee moment, seed " << seed;
-    // Hip: the 10 % is NOT met on every seed (4.65 and 11.13 % on these seeds, 4.9-10.8 %
-    // on seeds 1-10, mean 7.6 %), not even by the defaults on the exact BONE landmarks (10.5 %
-    // worst): the truth's forces are unfiltered and the synth's kinematics do not balance the
-    // plate's heel-strike transient (docs/kinematics.md "Cut-off at low frame rates"). Guarded at
-    // 12 % so that a regression shows (it was 13.0 % here before the low-rate rule); the bar stays open.
-    EXPECT_LE(s.moment_rms_pct[2], 12.0) << "hip moment, seed " << seed;
+    EXPECT_LE(s.moment_rms_pct[2], 10.0) << "hip moment, seed " << seed;
+    // The truth is consistent with the synth's motion (forces.csv in the motion's band, synth/grf.h):
+    // on the exact BONE landmarks the defaults must come within 6 % of the peak at the hip
+    // (1.75 and 3.24 % measured here, 4.7 % worst on seeds 1-10). With Winter's heel-strike
+    // transient left in the forces, which nothing in the motion balances, this was 10.5 % on
+    // seed 6 (docs/kinematics.md "A physically consistent plate force").
+    const LandmarkTable bone = ReadLandmarkCsv(dir / "data" / "truth_bone_m.csv");
+    const sav::Scores b = sav::Score(dir, KinematicsOptions{}, truth, std::nullopt, &bone);
+    EXPECT_LE(b.moment_rms_pct[2], 6.0) << "hip moment on the exact bones, seed " << seed;
     for (std::size_t m = 0; m < sav::kMethods.size(); ++m) {
       const sav::Scores a = sav::Score(dir, sav::OptionsFor(sav::kMethods[m]), truth);
       mean_pct[m] += (a.moment_rms_pct[0] + a.moment_rms_pct[1] + a.moment_rms_pct[2]) / 6.0;
@@ -51,8 +54,10 @@ TEST(SkinArtefactTruth, DefaultsOnHeldOutSeedsTrackedFromVideo) {
   }
   std::printf("moments' mean RMS over seeds 101-102: no fit %.3f, rigid fit %.3f, artefact-weighted fit (default) %.3f %% of peak\n",
               mean_pct[0], mean_pct[1], mean_pct[2]);
-  // "The default beats each alternative" on the moments' mean RMS: measured 4.510 against 4.557
-  // (rigid fit) and 4.701 % (no fit) here; 4.294 against 4.330 / 4.456 % on the choice seeds 1-10.
+  // "The default beats each alternative" on the moments' mean RMS: measured 2.705 against 2.735
+  // (rigid fit) and 2.820 % (no fit) here; 3.000 against 3.003 / 3.097 % on the choice seeds 1-10.
+  // The margin over the rigid fit is below the seed-to-seed scatter (docs/kinematics.md): this
+  // guards the ranking the docs report, it does not show the weighted fit better on moments.
   for (std::size_t m = 0; m < 2; ++m) EXPECT_LT(mean_pct[2], mean_pct[m]) << sav::MethodName(sav::kMethods[m]);
 }
 

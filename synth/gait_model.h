@@ -64,6 +64,8 @@ class GaitModel {
   double period_s() const { return period_s_; }
   // Mean forward speed v (shared by all markers), m/s.
   double speed_mps() const { return speed_mps_; }
+  // Fourier harmonics per coordinate (GaitModelOptions::harmonics): the motion's band.
+  int harmonics() const { return harmonics_; }
   // The size and time scales of GaitModelOptions.
   double size_scale() const { return size_scale_; }
   double time_scale() const { return time_scale_; }

@@ -1,6 +1,7 @@
 #include "synth/grf.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "core/csv.h"
@@ -42,10 +43,46 @@ WinterGrf LoadWinterGrf(double winter_dt_s) {
   return g;
 }
 
+WinterGrf ProjectOntoStrideHarmonics(const WinterGrf& g, int harmonics) {
+  // Winter's toe-off-to-toe-off stride: frames 1..69 (frame 70 is frame 1 of the next), sample j
+  // = frame - 1. g holds frames 27..70; every other frame of the stride is unloaded.
+  constexpr int kStride = 69, kFirstFrame = 27;
+  SAGITTA_CHECK(harmonics >= 1 && 2 * harmonics < kStride, "harmonics", harmonics);
+  SAGITTA_CHECK(g.tau_s.size() == 44, "Winter A.5 stance frames 27..70 expected");
+  WinterGrf p = g;
+  const std::array<std::vector<double>*, 2> out_columns = {&p.fx_n, &p.fy_n};
+  const std::array<const std::vector<double>*, 2> in_columns = {&g.fx_n, &g.fy_n};
+  for (int c = 0; c < 2; ++c) {
+    std::vector<double> x(kStride, 0.0);
+    for (std::size_t i = 0; i + 1 < g.tau_s.size(); ++i) x[kFirstFrame - 1 + i] = (*in_columns[c])[i];  // frames 27..69
+    // Uniform samples over one period: the truncated DFT is the least-squares Fourier fit.
+    std::vector<double> a(harmonics + 1, 0.0), b(harmonics + 1, 0.0);
+    for (int j = 0; j < kStride; ++j) a[0] += x[j] / kStride;
+    for (int k = 1; k <= harmonics; ++k) {
+      for (int j = 0; j < kStride; ++j) {
+        const double w = 2.0 * M_PI * k * j / kStride;
+        a[k] += 2.0 / kStride * x[j] * std::cos(w);
+        b[k] += 2.0 / kStride * x[j] * std::sin(w);
+      }
+    }
+    for (std::size_t i = 1; i + 1 < g.tau_s.size(); ++i) {  // frames 28..69: the loaded samples
+      const int j = kFirstFrame - 1 + static_cast<int>(i);
+      double v = a[0];
+      for (int k = 1; k <= harmonics; ++k) {
+        const double w = 2.0 * M_PI * k * j / kStride;
+        v += a[k] * std::cos(w) + b[k] * std::sin(w);
+      }
+      (*out_columns[c])[i] = c == 1 ? std::max(v, 0.0) : v;
+    }
+  }
+  return p;
+}
+
 TimeSeries MakePlateForces(const Walk& walk, const ForcesOptions& options) {
   options.Check();
   const GaitModel& model = walk.model();
-  const WinterGrf g = LoadWinterGrf(model.winter_dt_s());
+  const WinterGrf measured = LoadWinterGrf(model.winter_dt_s());
+  const WinterGrf g = options.match_motion_band ? ProjectOntoStrideHarmonics(measured, model.harmonics()) : measured;
   const int k = walk.plate_stride();
   const double T = model.period_s();
   const double shift_x = k * model.speed_mps() * T;

@@ -83,6 +83,8 @@ void SynthOptions::Check() const {
                        "at least one landmark");
   SAGITTA_CHECK_OPTION(skin_artefact == "none" || skin_artefact == "small" || skin_artefact == "realistic",
                        "skin-artefact", skin_artefact, "none, small or realistic");
+  SAGITTA_CHECK_OPTION(plate_force == "motion_band" || plate_force == "as_measured", "plate-force", plate_force,
+                       "motion_band or as_measured");
   SAGITTA_CHECK_OPTION(std::isfinite(gain) && gain >= 0.2 && gain <= 3.0, "gain", gain, "in [0.2, 3]");
   for (double w : white_balance_rgb) {
     SAGITTA_CHECK_OPTION(std::isfinite(w) && w >= 0.5 && w <= 2.0, "white_balance", w, "each in [0.5, 2]");
@@ -392,6 +394,7 @@ SynthSummary SynthesizeDataset(const SynthOptions& options, const fs::path& out_
     ForcesOptions fo;
     fo.duration_s = options.duration_s;
     fo.force_scale = size * size;
+    fo.match_motion_band = options.plate_force == "motion_band";
     WriteTimeSeriesCsv(track(out_dir / "forces.csv"), MakePlateForces(walk, fo));
     Subject subject;
     subject.mass_kg = kSubjectMassKg * size * size;
@@ -460,7 +463,8 @@ SynthSummary SynthesizeDataset(const SynthOptions& options, const fs::path& out_
                     {"noise", options.noise}, {"occlusion", options.occlusion}, {"seed", options.seed},
                     {"exposure_s", options.exposure_s}, {"marker_blur_px", options.marker_blur_px},
                     {"crf", options.crf}, {"calibration_images", options.calibration_images},
-                    {"skin_artefact", options.skin_artefact}, {"pan_px_per_s", options.pan_px_per_s},
+                    {"skin_artefact", options.skin_artefact}, {"plate_force", options.plate_force},
+                    {"pan_px_per_s", options.pan_px_per_s},
                     {"landmarks", landmark_list}, {"extra_markers", options.extra_markers}};
     if (options.extra_markers) {
       j["extra_markers"] = {{"markers", {"pelvis_asis", "thigh_cluster", "shank_cluster"}},
@@ -563,6 +567,13 @@ SynthSummary SynthesizeDataset(const SynthOptions& options, const fs::path& out_
                         {"heel_contact_s", walk.plate_heel_contact_s()},
                         {"toe_off_s", walk.plate_toe_off_s()},
                         {"source", "Winter Table A.5 foot_ground_Rx_N, foot_ground_Ry_N, foot_ground_copx_m"},
+                        {"model", fo.match_motion_band
+                                      ? "motion_band: Winter's stance (frames 28..69 of the stride 1..69) projected onto "
+                                        "the motion's Fourier harmonics, then interpolated; heel-strike transient removed, "
+                                        "as the band-limited motion has no deceleration to balance it"
+                                      : "as_measured: Winter's 70 Hz samples interpolated linearly; heel-strike transient "
+                                        "included, balanced by no inertia of the motion"},
+                        {"harmonics", model.harmonics()},
                         {"rate_hz", fo.rate_hz}};
     j["distractors"] = {{"ball_lab_m", {scene.renderer().distractor_lab().x, scene.renderer().distractor_lab().y,
                                         scene.renderer().distractor_lab().z}},

@@ -40,6 +40,11 @@ struct SynthOptions {
   // Soft-tissue artefact of the skin markers (docs/synth.md): "small" (a few mm, the default),
   // "realistic" (7-20 mm peak-to-peak as on people, varied by the seed) or "none".
   std::string skin_artefact = "small";
+  // The force plate (forces.csv; synth/grf.h): "motion_band" (the default) = Winter's stance
+  // projected onto the motion's Fourier harmonics, consistent with the band-limited motion, so
+  // the joint loads of the bones balance; "as_measured" = Winter's 70 Hz samples, heel-strike
+  // transient included (on this motion nothing decelerates to balance it).
+  std::string plate_force = "motion_band";
   // The landmarks carrying a marker (`--landmarks`, a lab's marker subset; at least one): only
   // these are drawn, and truth_px.csv has only their columns (truth_m, truth_angles and the
   // bone truth keep all six: the body's motion).
