@@ -448,479 +448,517 @@ class NotLabelled : public ProcessingError {
   size_t max_moving;
 };
 
-TrackResult TrackVideoOnce(const std::filesystem::path& video, const TrackOptions& opt) {
-  std::optional<UserLabels> user;
-  const LandmarkSet& set = opt.landmarks;
-  const int n_set = LandmarkCount(set);
-  if (!opt.labels_csv.empty()) user = ReadUserLabels(opt.labels_csv, set);
+// One run of the tracker over a clip (TrackVideo calls it once, or twice with and without the
+// shoulder): the clip's state, and the named steps of its frame loop. Each decoded frame is
+// either an acquisition step (whole-frame detections in the sliding window until a labelling
+// starts a pass) or a tracking step (search windows around the predictions); a pass starts at a
+// labelling (backward and forward through the acquisition window) and ends when every marker has
+// been lost for pass_end_s (then the check both ways); at the clip's end the passes are
+// summarised.
+class ClipTracking {
+ public:
+  ClipTracking(const std::filesystem::path& video, const TrackOptions& opt);
+  TrackResult Run();
 
-  FrameSampler sampler(video, opt.sampling);
-  TrackResult res;
-  res.video = video;
-  res.landmarks = set;
-  res.video_info = sampler.info();
-  res.native_rate = opt.sampling.native;
-  const cv::Size image(res.video_info.width, res.video_info.height);
-  if (opt.expected_image_size.width > 0 && image != opt.expected_image_size) {
-    throw InputError(Cat(video.string(), ": frame size ", image.width, "x", image.height,
-                         " differs from the calibration's ", opt.expected_image_size.width, "x",
-                         opt.expected_image_size.height));
-  }
-  const AcquisitionThresholds th = ThresholdsFrom(opt);
-  std::vector<Cue> cues;
-  for (MarkerKind kind : opt.detector.marker == MarkerKind::kAuto
-                             ? std::vector<MarkerKind>{MarkerKind::kWhite, MarkerKind::kColor}
-                             : std::vector<MarkerKind>{opt.detector.marker}) {
-    BlobDetectorOptions d = opt.detector;
-    d.marker = kind;
-    if (kind == MarkerKind::kColor && opt.detector.marker == MarkerKind::kAuto)
-      d.color_cue = ColorCue::kChroma;
-    cues.push_back(Cue{kind, BlobDetector(d), 0.0, 0.0, nullptr, 0, 0, {}});
-  }
-  cv::Mat bgr;  // the one frame buffer, reused
-  long long index = 0;
-  double t = 0.0;
-  long long missed_seen = 0;
-  FrameProgress progress(opt.progress, "track", sampler);
-  CameraMotion camera;
-  auto next = [&](FrameDetections* f) {
-    if (!sampler.Next(bgr, &index, &t)) return false;
-    progress.Frame();
-    camera.Add(bgr, t);
-    f->frame = index;
-    f->time_s = t;
-    f->missed_before = sampler.stats().missed_targets > missed_seen;
-    missed_seen = sampler.stats().missed_targets;
-    return true;
-  };
-  const cv::Rect full(0, 0, image.width, image.height);
-  auto moving_blobs = [&](const FrameDetections& f, const std::vector<cv::Point2d>& acq_statics) {
-    size_t moving = 0;
-    for (const Blob& b : f.blobs) moving += !IsStatic(b.center, acq_statics, opt.static_radius_px);
-    return moving;
-  };
+ private:
+  // Decodes the next output frame into bgr_; false at the clip's end.
+  bool Next(FrameDetections* f);
+  // The blobs of `f` not at one of `acq_statics`.
+  size_t MovingBlobs(const FrameDetections& f, const std::vector<cv::Point2d>& acq_statics) const;
   // A frame no pass covers; `moving`: the most moving blobs any marker look found in it.
-  auto no_subject = [&](const FrameDetections& f, size_t moving) {
-    res.unlabelled_frames_with_six_moving += moving >= static_cast<size_t>(n_set);
-    TrackedFrame tf;
-    tf.frame = f.frame;
-    tf.time_s = f.time_s;
-    if (f.missed_before) tf.flags.push_back("missing_source_frame_before");
-    res.frames.push_back(std::move(tf));
-  };
-
-  int chosen = -1;  // the cue decided on at the first pass
-  // The current pass's detections (tracker/both_ways.h: checked when the pass ends): the
-  // acquisition window's whole-frame blobs, then per tracked frame the blobs of the body's box.
-  std::vector<FrameDetections> pass_frames;
-  double pass_min_level = 0.0;
-  std::unique_ptr<LegTracker> leg;
-  std::vector<cv::Point2d> statics;  // of the current pass (LegTracker keeps a reference)
-  std::vector<cv::Point2d> known_statics;
-  double acq_span_s = 0.0;  // clip time searched by acquisition
-  int pass = -1;
-  auto new_acquisitions = [&]() {
-    for (size_t c = 0; c < cues.size(); ++c)
-      if (chosen < 0 || static_cast<int>(c) == chosen)
-        cues[c].acq = std::make_unique<Acquisition>(th, image, known_statics, set, &opt);
-      else
-        cues[c].acq.reset();
-  };
-  new_acquisitions();
-
-  // A pass starts at buf[label_k] of the chosen cue: backward over the frames before it (time
+  void NoSubject(const FrameDetections& f, size_t moving);
+  // Acquisitions for the looks still open (every look until the first pass, then the chosen one).
+  void NewAcquisitions();
+  // A pass starts at buf[label_k] of cue c's window: backward over the frames before it (time
   // negated), forward over the rest of the window.
-  auto start_pass = [&](size_t c, const std::array<Blob, kNumLandmarks>& start, int label_k,
-                        bool rtl, const std::string& evidence, bool from_user) {
-    std::deque<FrameDetections>& buf = cues[c].acq->frames();
-    if (chosen < 0) {
-      chosen = static_cast<int>(c);
-      res.marker = cues[c].kind;
-      res.noise_sigma = cues[c].noise;
-      res.detection_level = cues[c].detector.adaptive() ? cues[c].level : 0.0;
-      double peak = 0;
-      for (int i = 0; i < kNumLandmarks; ++i)
-        if (set[i]) peak += start[i].peak / n_set;
-      res.retro_reflective = cues[c].kind == MarkerKind::kWhite && peak >= kSaturatedPeak;
-      std::string why;
-      if (opt.detector.marker == MarkerKind::kAuto) {
-        why = Cat("auto: ", MarkerKindName(cues[c].kind), " markers labelled in frame ",
-                  buf[label_k].frame);
-        for (const Cue& o : cues)
-          if (&o != &cues[c])
-            why += Cat("; ", MarkerKindName(o.kind), " cue: at most ", o.max_moving,
-                       " moving blobs, not labelled");
-      } else {
-        why = Cat("given: --marker ", MarkerKindName(cues[c].kind));
-      }
-      why += Cat("; mean peak ", std::lround(peak), res.retro_reflective ? " (saturated: retro-reflective)" : "");
-      res.marker_reason = why;
-      res.right_to_left = rtl;
-      res.direction_evidence = evidence;
-      res.label_frame = buf[label_k].frame;
-      res.labels_from_user = from_user;
-      res.static_blobs = cues[c].acq->statics();
-      double r_sum = 0;
-      for (int i = 0; i < kNumLandmarks; ++i)
-        if (set[i]) r_sum += start[i].radius_px;
-      res.mean_marker_radius_px = r_sum / n_set;
-    }
-    for (size_t o = 0; o < cues.size(); ++o)
-      if (o != c) cues[o].acq.reset();
-    ++pass;
-    TrackPass tp;
-    tp.label_frame = buf[label_k].frame;
-    tp.right_to_left = rtl;
-    tp.direction_evidence = evidence;
-    tp.labels_from_user = from_user;
-    res.passes.push_back(tp);
-    statics = cues[c].acq->statics();
-    known_statics = statics;
-    const double min_level = cues[c].detector.adaptive() ? opt.min_level_keep * cues[c].level : 0.0;
-    if (cues[c].detector.adaptive()) {
-      // The window was searched at the acquisition's level, low enough for any marker; the
-      // markers' own contrasts now set the level (as for the frames to come): weaker blobs
-      // (texture, folds, highlights) are dropped before tracking through the window.
-      double level = 1e9;
-      for (int i = 0; i < kNumLandmarks; ++i)
-        if (set[i]) level = std::min(level, std::max(min_level, opt.marker_level_fraction * start[i].contrast));
-      for (FrameDetections& fd : buf)
-        std::erase_if(fd.blobs, [&](const Blob& b) { return b.contrast < kAcceptedContrastOfLevel * level; });
-    }
-
-    // Extra markers on the body (tracker/leg_tracker.h), and initial velocities from the
-    // neighbouring frame's nearest blobs (when there is one).
-    const std::vector<Blob> extras = ExtraMarkersAt(buf[label_k].blobs, start, set, statics, opt.static_radius_px);
-    const int nb = label_k + 1 < static_cast<int>(buf.size()) ? label_k + 1 : label_k - 1;
-    const bool has_nb = nb >= 0 && nb != label_k;
-    const StartVelocities sv = VelocitiesToNeighbour(start, set, extras, buf[label_k].time_s,
-                                                     has_nb ? &buf[nb].blobs : nullptr, has_nb ? buf[nb].time_s : 0.0);
-    const std::array<cv::Point2d, kNumLandmarks>& vel = sv.landmarks;
-    const std::vector<cv::Point2d>& extra_vel = sv.extras;
-    pass_frames.assign(buf.begin(), buf.end());
-    pass_min_level = min_level;
-    std::vector<TrackedFrame> before;
-    {
-      std::array<cv::Point2d, kNumLandmarks> vneg;
-      for (int i = 0; i < kNumLandmarks; ++i) vneg[i] = -vel[i];
-      std::vector<cv::Point2d> extra_vneg;
-      for (const cv::Point2d& v : extra_vel) extra_vneg.push_back(-v);
-      LegTracker back(opt, start, -buf[label_k].time_s, vneg, statics, min_level, extras, extra_vneg);
-      for (int k = label_k - 1; k >= 0; --k) {
-        back.Predict(-buf[k].time_s, image);
-        StepResult r = back.Update(buf[k].blobs);
-        TrackedFrame tf;
-        tf.pass = pass;
-        tf.frame = buf[k].frame;
-        tf.time_s = buf[k].time_s;
-        tf.points = r.points;
-        tf.flags = std::move(r.flags);
-        if (buf[k + 1].missed_before) tf.flags.push_back("missing_source_frame_after");
-        before.push_back(std::move(tf));
-      }
-    }
-    std::reverse(before.begin(), before.end());
-    for (TrackedFrame& f : before) res.frames.push_back(std::move(f));
-    TrackedFrame tf;
-    tf.pass = pass;
-    tf.frame = buf[label_k].frame;
-    tf.time_s = buf[label_k].time_s;
-    for (int i = 0; i < kNumLandmarks; ++i) {
-      if (!set[i]) continue;
-      tf.points[i].p = start[i].center;
-      tf.points[i].status = MarkerStatus::kTracked;
-      tf.points[i].confidence = 1.0;
-    }
-    tf.flags.push_back(from_user ? "labelled_by_user" : "labelled");
-    res.frames.push_back(std::move(tf));
-    leg = std::make_unique<LegTracker>(opt, start, buf[label_k].time_s, vel, statics, min_level, extras, extra_vel);
-    res.passes.back().unlabelled_markers = leg->unlabelled_followed();
-    if (pass == 0) res.segment_length_px = leg->reference_lengths();
-    for (size_t k = label_k + 1; k < buf.size(); ++k) {
-      leg->Predict(buf[k].time_s, image);
-      StepResult r = leg->Update(buf[k].blobs);
-      TrackedFrame f;
-      f.pass = pass;
-      f.frame = buf[k].frame;
-      f.time_s = buf[k].time_s;
-      f.points = r.points;
-      f.flags = std::move(r.flags);
-      if (buf[k].missed_before) f.flags.push_back("missing_source_frame_before");
-      res.frames.push_back(std::move(f));
-    }
-    cues[c].acq.reset();
-  };
-
+  void StartPass(size_t c, const std::array<Blob, kNumLandmarks>& start, int label_k, bool rtl,
+                 const std::string& evidence, bool from_user);
+  // The first pass decides the clip's marker look and what is reported about it.
+  void ChooseCue(size_t c, const std::array<Blob, kNumLandmarks>& start, int label_k, bool rtl,
+                 const std::string& evidence, bool from_user);
   // The pass has ended: tracked again from a second labelling near its end (CheckBothWays);
   // positions the two trackings disagree on are not `tracked`.
-  auto finish_pass = [&]() {
-    std::vector<TrackedFrame*> mine;
-    for (TrackedFrame& fr : res.frames)
-      if (fr.pass == pass) mine.push_back(&fr);
-    TrackPass& tp = res.passes.back();
-    tp.both_ways = CheckBothWays(pass_frames, mine, tp.label_frame, tp.right_to_left, statics, pass_min_level, th,
-                                 opt, image);
-    pass_frames.clear();
-  };
-
+  void FinishPass();
   // The user's labels: the blobs nearest to them in their frame (of the first cue that has all).
-  auto try_user_labels = [&](bool at_end) {
-    for (size_t c = 0; c < cues.size(); ++c) {
-      Acquisition& acq = *cues[c].acq;
-      std::deque<FrameDetections>& buf = acq.frames();
-      if (buf.empty()) return false;
-      if (!at_end && (buf.back().frame < user->frame || acq.span_s() < opt.static_window_s)) return false;
-      auto it = std::find_if(buf.begin(), buf.end(),
-                             [&](const FrameDetections& f) { return f.frame == user->frame; });
-      if (it == buf.end()) {
-        if (c + 1 < cues.size()) continue;
-        throw InputError(Cat(opt.labels_csv.string(), ": frame ", user->frame,
-                             " is not one of the output frames of ", video.string(),
-                             " (or more than ", opt.acquire_window_s, " s before the end of the clip's first window)"));
-      }
-      std::array<Blob, kNumLandmarks> start;
-      bool all = true;
-      for (int i = 0; i < kNumLandmarks && all; ++i) {
-        if (!set[i]) continue;
-        double bd = opt.label_radius_px;
-        int best = -1;
-        for (int j = 0; j < static_cast<int>(it->blobs.size()); ++j) {
-          const double d = Dist(it->blobs[j].center, user->p[i]);
-          if (d < bd) { bd = d; best = j; }
-        }
-        if (best < 0) {
-          if (c + 1 < cues.size()) { all = false; break; }
-          throw InputError(Cat(opt.labels_csv.string(), ": ", LandmarkName(kAllLandmarks[i]), " at (",
-                               user->p[i].x, ", ", user->p[i].y, ") in frame ", user->frame,
-                               ": no marker blob within ", opt.label_radius_px, " px"));
-        }
-        start[i] = it->blobs[best];
-      }
-      if (!all) continue;
-      acq.UpdateStatics(true);
-      bool rtl = false;
-      std::string evidence;
-      if (acq.DecideDirection()) {
-        rtl = acq.right_to_left();
-        evidence = acq.direction_evidence();
-      } else {
-        // Not translating (e.g. a treadmill): the toe marker is anterior of the heel (of the
-        // malleolus when the heel carries no marker; the malleolus anterior of the heel when the
-        // toe carries none). Without foot markers it is not decidable: left to right, said so.
-        if (set[kMT] && set[kH]) {
-          rtl = start[kMT].center.x < start[kH].center.x;
-          evidence = "labelled heel -> metatarsal direction";
-        } else if (set[kMT] && set[kM]) {
-          rtl = start[kMT].center.x < start[kM].center.x;
-          evidence = "labelled malleolus -> metatarsal direction";
-        } else if (set[kH] && set[kM]) {
-          rtl = start[kM].center.x < start[kH].center.x;
-          evidence = "labelled heel -> malleolus direction";
-        } else {
-          evidence = "not decidable from the labels (no foot marker, not translating): left_to_right assumed";
-        }
-      }
-      start_pass(c, start, static_cast<int>(it - buf.begin()), rtl, evidence, true);
-      user.reset();
-      return true;
-    }
-    return false;
-  };
+  bool TryUserLabels(bool at_end);
+  // Whole-frame detections of frame f for every open look; a labelling starts a pass.
+  void AcquisitionStep(const FrameDetections& f);
+  // The markers followed into frame f; the pass ends when all have been lost for pass_end_s.
+  void TrackingStep(FrameDetections& f);
+  // For the check both ways: the tracking step's own blobs, and the rest of the body's box.
+  FrameDetections KeptDetections(const FrameDetections& f, const std::vector<SearchWindow>& windows,
+                                 const StepResult& r, bool whole, double kept_level);
+  // The clip ended during acquisition: a clip shorter than the static window is judged on all
+  // of it; then whatever is left in the window has no subject.
+  void EndDuringAcquisition();
+  // No pass anywhere: why, as the error thrown.
+  [[noreturn]] void ThrowNotLabelled() const;
+  // Pass extents, gap filling, the verdict, calibrated confidence, per-landmark summaries.
+  void Summarise();
 
-  bool first_frame = true;
-  std::optional<ChangeGate> gate;
-  double last_acq_t = std::numeric_limits<double>::quiet_NaN();  // the previous acquisition frame
-  int since_full = opt.reacquire_every;
-  std::vector<FrameDetections> evicted;
-  FrameDetections f;
-  while (next(&f)) {
-    if (first_frame) {
-      for (Cue& c : cues) {
-        c.noise = c.detector.EstimateNoise(bgr);
-        c.level = std::max(opt.min_level_floor, opt.noise_snr * c.noise);
-      }
-      // The gate compares grey block means: the first look's noise (min(B, G, R) or chroma) is a
-      // bound on the grey noise's scale, not its value; the level is at least kMinLevel.
-      if (opt.acquisition_change_gate && !cues.empty())
-        gate.emplace(ChangeGateOptions{.noise_sigma = cues[0].noise, .max_interval_s = opt.gate_interval_s});
-      first_frame = false;
+  const std::filesystem::path video_;
+  const TrackOptions& opt_;
+  const LandmarkSet& set_;
+  const int n_set_;
+  std::optional<UserLabels> user_;
+  FrameSampler sampler_;
+  TrackResult res_;
+  cv::Size image_;
+  cv::Rect full_;
+  AcquisitionThresholds th_;
+  std::vector<Cue> cues_;
+  cv::Mat bgr_;  // the one frame buffer, reused
+  long long missed_seen_ = 0;
+  FrameProgress progress_;
+  CameraMotion camera_;
+
+  int chosen_ = -1;  // the cue decided on at the first pass
+  // The current pass's detections (tracker/both_ways.h: checked when the pass ends): the
+  // acquisition window's whole-frame blobs, then per tracked frame the blobs of the body's box.
+  std::vector<FrameDetections> pass_frames_;
+  double pass_min_level_ = 0.0;
+  std::unique_ptr<LegTracker> leg_;
+  std::vector<cv::Point2d> statics_;  // of the current pass (LegTracker keeps a reference)
+  std::vector<cv::Point2d> known_statics_;
+  double acq_span_s_ = 0.0;  // clip time searched by acquisition
+  int pass_ = -1;
+  std::optional<ChangeGate> gate_;
+  double last_acq_t_ = std::numeric_limits<double>::quiet_NaN();  // the previous acquisition frame
+  int since_full_ = 0;
+  std::vector<FrameDetections> evicted_;
+};
+
+ClipTracking::ClipTracking(const std::filesystem::path& video, const TrackOptions& opt)
+    : video_(video),
+      opt_(opt),
+      set_(opt.landmarks),
+      n_set_(LandmarkCount(opt.landmarks)),
+      user_(opt.labels_csv.empty() ? std::nullopt : std::optional<UserLabels>(ReadUserLabels(opt.labels_csv, opt.landmarks))),
+      sampler_(video, opt.sampling),
+      progress_(opt.progress, "track", sampler_) {
+  res_.video = video_;
+  res_.landmarks = set_;
+  res_.video_info = sampler_.info();
+  res_.native_rate = opt_.sampling.native;
+  image_ = cv::Size(res_.video_info.width, res_.video_info.height);
+  if (opt_.expected_image_size.width > 0 && image_ != opt_.expected_image_size) {
+    throw InputError(Cat(video_.string(), ": frame size ", image_.width, "x", image_.height,
+                         " differs from the calibration's ", opt_.expected_image_size.width, "x",
+                         opt_.expected_image_size.height));
+  }
+  full_ = cv::Rect(0, 0, image_.width, image_.height);
+  th_ = ThresholdsFrom(opt_);
+  for (MarkerKind kind : opt_.detector.marker == MarkerKind::kAuto
+                             ? std::vector<MarkerKind>{MarkerKind::kWhite, MarkerKind::kColor}
+                             : std::vector<MarkerKind>{opt_.detector.marker}) {
+    BlobDetectorOptions d = opt_.detector;
+    d.marker = kind;
+    if (kind == MarkerKind::kColor && opt_.detector.marker == MarkerKind::kAuto)
+      d.color_cue = ColorCue::kChroma;
+    cues_.push_back(Cue{kind, BlobDetector(d), 0.0, 0.0, nullptr, 0, 0, {}});
+  }
+  since_full_ = opt_.reacquire_every;
+  NewAcquisitions();
+}
+
+bool ClipTracking::Next(FrameDetections* f) {
+  long long index = 0;
+  double t = 0.0;
+  if (!sampler_.Next(bgr_, &index, &t)) return false;
+  progress_.Frame();
+  camera_.Add(bgr_, t);
+  f->frame = index;
+  f->time_s = t;
+  f->missed_before = sampler_.stats().missed_targets > missed_seen_;
+  missed_seen_ = sampler_.stats().missed_targets;
+  return true;
+}
+
+size_t ClipTracking::MovingBlobs(const FrameDetections& f, const std::vector<cv::Point2d>& acq_statics) const {
+  size_t moving = 0;
+  for (const Blob& b : f.blobs) moving += !IsStatic(b.center, acq_statics, opt_.static_radius_px);
+  return moving;
+}
+
+void ClipTracking::NoSubject(const FrameDetections& f, size_t moving) {
+  res_.unlabelled_frames_with_six_moving += moving >= static_cast<size_t>(n_set_);
+  TrackedFrame tf;
+  tf.frame = f.frame;
+  tf.time_s = f.time_s;
+  if (f.missed_before) tf.flags.push_back("missing_source_frame_before");
+  res_.frames.push_back(std::move(tf));
+}
+
+void ClipTracking::NewAcquisitions() {
+  for (size_t c = 0; c < cues_.size(); ++c)
+    if (chosen_ < 0 || static_cast<int>(c) == chosen_)
+      cues_[c].acq = std::make_unique<Acquisition>(th_, image_, known_statics_, set_, &opt_);
+    else
+      cues_[c].acq.reset();
+}
+
+void ClipTracking::ChooseCue(size_t c, const std::array<Blob, kNumLandmarks>& start, int label_k, bool rtl,
+                             const std::string& evidence, bool from_user) {
+  const std::deque<FrameDetections>& buf = cues_[c].acq->frames();
+  chosen_ = static_cast<int>(c);
+  res_.marker = cues_[c].kind;
+  res_.noise_sigma = cues_[c].noise;
+  res_.detection_level = cues_[c].detector.adaptive() ? cues_[c].level : 0.0;
+  double peak = 0;
+  for (int i = 0; i < kNumLandmarks; ++i)
+    if (set_[i]) peak += start[i].peak / n_set_;
+  res_.retro_reflective = cues_[c].kind == MarkerKind::kWhite && peak >= kSaturatedPeak;
+  std::string why;
+  if (opt_.detector.marker == MarkerKind::kAuto) {
+    why = Cat("auto: ", MarkerKindName(cues_[c].kind), " markers labelled in frame ", buf[label_k].frame);
+    for (const Cue& o : cues_)
+      if (&o != &cues_[c])
+        why += Cat("; ", MarkerKindName(o.kind), " cue: at most ", o.max_moving, " moving blobs, not labelled");
+  } else {
+    why = Cat("given: --marker ", MarkerKindName(cues_[c].kind));
+  }
+  why += Cat("; mean peak ", std::lround(peak), res_.retro_reflective ? " (saturated: retro-reflective)" : "");
+  res_.marker_reason = why;
+  res_.right_to_left = rtl;
+  res_.direction_evidence = evidence;
+  res_.label_frame = buf[label_k].frame;
+  res_.labels_from_user = from_user;
+  res_.static_blobs = cues_[c].acq->statics();
+  double r_sum = 0;
+  for (int i = 0; i < kNumLandmarks; ++i)
+    if (set_[i]) r_sum += start[i].radius_px;
+  res_.mean_marker_radius_px = r_sum / n_set_;
+}
+
+void ClipTracking::StartPass(size_t c, const std::array<Blob, kNumLandmarks>& start, int label_k, bool rtl,
+                             const std::string& evidence, bool from_user) {
+  std::deque<FrameDetections>& buf = cues_[c].acq->frames();
+  if (chosen_ < 0) ChooseCue(c, start, label_k, rtl, evidence, from_user);
+  for (size_t o = 0; o < cues_.size(); ++o)
+    if (o != c) cues_[o].acq.reset();
+  ++pass_;
+  TrackPass tp;
+  tp.label_frame = buf[label_k].frame;
+  tp.right_to_left = rtl;
+  tp.direction_evidence = evidence;
+  tp.labels_from_user = from_user;
+  res_.passes.push_back(tp);
+  statics_ = cues_[c].acq->statics();
+  known_statics_ = statics_;
+  const double min_level = cues_[c].detector.adaptive() ? opt_.min_level_keep * cues_[c].level : 0.0;
+  if (cues_[c].detector.adaptive()) {
+    // The window was searched at the acquisition's level, low enough for any marker; the
+    // markers' own contrasts now set the level (as for the frames to come): weaker blobs
+    // (texture, folds, highlights) are dropped before tracking through the window.
+    double level = 1e9;
+    for (int i = 0; i < kNumLandmarks; ++i)
+      if (set_[i]) level = std::min(level, std::max(min_level, opt_.marker_level_fraction * start[i].contrast));
+    for (FrameDetections& fd : buf)
+      std::erase_if(fd.blobs, [&](const Blob& b) { return b.contrast < kAcceptedContrastOfLevel * level; });
+  }
+
+  // Extra markers on the body (tracker/leg_tracker.h), and initial velocities from the
+  // neighbouring frame's nearest blobs (when there is one).
+  const std::vector<Blob> extras = ExtraMarkersAt(buf[label_k].blobs, start, set_, statics_, opt_.static_radius_px);
+  const int nb = label_k + 1 < static_cast<int>(buf.size()) ? label_k + 1 : label_k - 1;
+  const bool has_nb = nb >= 0 && nb != label_k;
+  const StartVelocities sv = VelocitiesToNeighbour(start, set_, extras, buf[label_k].time_s,
+                                                   has_nb ? &buf[nb].blobs : nullptr, has_nb ? buf[nb].time_s : 0.0);
+  const std::array<cv::Point2d, kNumLandmarks>& vel = sv.landmarks;
+  const std::vector<cv::Point2d>& extra_vel = sv.extras;
+  pass_frames_.assign(buf.begin(), buf.end());
+  pass_min_level_ = min_level;
+  std::vector<TrackedFrame> before;
+  {
+    std::array<cv::Point2d, kNumLandmarks> vneg;
+    for (int i = 0; i < kNumLandmarks; ++i) vneg[i] = -vel[i];
+    std::vector<cv::Point2d> extra_vneg;
+    for (const cv::Point2d& v : extra_vel) extra_vneg.push_back(-v);
+    LegTracker back(opt_, start, -buf[label_k].time_s, vneg, statics_, min_level, extras, extra_vneg);
+    for (int k = label_k - 1; k >= 0; --k) {
+      back.Predict(-buf[k].time_s, image_);
+      StepResult r = back.Update(buf[k].blobs);
+      TrackedFrame tf;
+      tf.pass = pass_;
+      tf.frame = buf[k].frame;
+      tf.time_s = buf[k].time_s;
+      tf.points = r.points;
+      tf.flags = std::move(r.flags);
+      if (buf[k + 1].missed_before) tf.flags.push_back("missing_source_frame_after");
+      before.push_back(std::move(tf));
     }
-    if (!leg) {
-      // --- Acquisition: whole-frame detections in the sliding window.
-      if (std::isfinite(last_acq_t)) acq_span_s += f.time_s - last_acq_t;
-      last_acq_t = f.time_s;
-      // The frames leaving the acquisition windows (the same for every look: the windows move
-      // together), with the most moving blobs any look found in each.
-      std::vector<FrameDetections> left;
-      std::vector<size_t> left_moving;
-      bool primary = true;
-      const bool search = !gate || gate->NeedsSearch(bgr, f.time_s);
-      for (Cue& c : cues) {
-        if (!c.acq) continue;
-        FrameDetections fc;
-        fc.frame = f.frame;
-        fc.time_s = f.time_s;
-        fc.missed_before = f.missed_before;
-        if (search) {
-          c.detector.Detect(bgr, full, &fc.blobs, c.level, /*split_large=*/true);
-          c.last_search = fc.blobs;
-        } else {
-          fc.blobs = c.last_search;  // the view is unchanged: the same blobs
-        }
-        evicted.clear();
-        c.acq->Add(std::move(fc), &evicted);
-        c.max_any = std::max(c.max_any, c.acq->max_any());
-        c.max_moving = std::max(c.max_moving, c.acq->max_moving());
-        const std::vector<FrameDetections>& mine = primary ? left : evicted;
-        if (primary) {
-          left = std::move(evicted);
-          left_moving.assign(left.size(), 0);
-        }
-        for (size_t k = 0; k < mine.size() && k < left.size(); ++k)
-          left_moving[k] = std::max(left_moving[k], moving_blobs(mine[k], c.acq->statics()));
-        primary = false;
+  }
+  std::reverse(before.begin(), before.end());
+  for (TrackedFrame& f : before) res_.frames.push_back(std::move(f));
+  TrackedFrame tf;
+  tf.pass = pass_;
+  tf.frame = buf[label_k].frame;
+  tf.time_s = buf[label_k].time_s;
+  for (int i = 0; i < kNumLandmarks; ++i) {
+    if (!set_[i]) continue;
+    tf.points[i].p = start[i].center;
+    tf.points[i].status = MarkerStatus::kTracked;
+    tf.points[i].confidence = 1.0;
+  }
+  tf.flags.push_back(from_user ? "labelled_by_user" : "labelled");
+  res_.frames.push_back(std::move(tf));
+  leg_ = std::make_unique<LegTracker>(opt_, start, buf[label_k].time_s, vel, statics_, min_level, extras, extra_vel);
+  res_.passes.back().unlabelled_markers = leg_->unlabelled_followed();
+  if (pass_ == 0) res_.segment_length_px = leg_->reference_lengths();
+  for (size_t k = label_k + 1; k < buf.size(); ++k) {
+    leg_->Predict(buf[k].time_s, image_);
+    StepResult r = leg_->Update(buf[k].blobs);
+    TrackedFrame f;
+    f.pass = pass_;
+    f.frame = buf[k].frame;
+    f.time_s = buf[k].time_s;
+    f.points = r.points;
+    f.flags = std::move(r.flags);
+    if (buf[k].missed_before) f.flags.push_back("missing_source_frame_before");
+    res_.frames.push_back(std::move(f));
+  }
+  cues_[c].acq.reset();
+}
+
+void ClipTracking::FinishPass() {
+  std::vector<TrackedFrame*> mine;
+  for (TrackedFrame& fr : res_.frames)
+    if (fr.pass == pass_) mine.push_back(&fr);
+  TrackPass& tp = res_.passes.back();
+  tp.both_ways = CheckBothWays(pass_frames_, mine, tp.label_frame, tp.right_to_left, statics_, pass_min_level_, th_,
+                               opt_, image_);
+  pass_frames_.clear();
+}
+
+bool ClipTracking::TryUserLabels(bool at_end) {
+  for (size_t c = 0; c < cues_.size(); ++c) {
+    Acquisition& acq = *cues_[c].acq;
+    std::deque<FrameDetections>& buf = acq.frames();
+    if (buf.empty()) return false;
+    if (!at_end && (buf.back().frame < user_->frame || acq.span_s() < opt_.static_window_s)) return false;
+    auto it = std::find_if(buf.begin(), buf.end(), [&](const FrameDetections& f) { return f.frame == user_->frame; });
+    if (it == buf.end()) {
+      if (c + 1 < cues_.size()) continue;
+      throw InputError(Cat(opt_.labels_csv.string(), ": frame ", user_->frame, " is not one of the output frames of ",
+                           video_.string(), " (or more than ", opt_.acquire_window_s,
+                           " s before the end of the clip's first window)"));
+    }
+    std::array<Blob, kNumLandmarks> start;
+    bool all = true;
+    for (int i = 0; i < kNumLandmarks && all; ++i) {
+      if (!set_[i]) continue;
+      double bd = opt_.label_radius_px;
+      int best = -1;
+      for (int j = 0; j < static_cast<int>(it->blobs.size()); ++j) {
+        const double d = Dist(it->blobs[j].center, user_->p[i]);
+        if (d < bd) { bd = d; best = j; }
       }
-      for (size_t k = 0; k < left.size(); ++k) no_subject(left[k], left_moving[k]);
-      ++(search ? res.full_frame_detections : res.unchanged_acquisition_frames);
-      if (user) {
-        try_user_labels(false);
-        continue;
+      if (best < 0) {
+        if (c + 1 < cues_.size()) { all = false; break; }
+        throw InputError(Cat(opt_.labels_csv.string(), ": ", LandmarkName(kAllLandmarks[i]), " at (", user_->p[i].x,
+                             ", ", user_->p[i].y, ") in frame ", user_->frame, ": no marker blob within ",
+                             opt_.label_radius_px, " px"));
       }
-      for (size_t c = 0; c < cues.size(); ++c) {
-        if (!cues[c].acq) continue;
-        if (!cues[c].acq->TryLabel()) {
-          // A look waiting to tell equally good labellings apart holds the later looks back
-          // (else a weaker look's labelling would win meanwhile).
-          if (cues[c].acq->waiting()) break;
-          continue;
-        }
-        Acquisition& acq = *cues[c].acq;
-        start_pass(c, acq.LabelledBlobs(), acq.label_index(), acq.right_to_left(),
-                   acq.direction_evidence(), false);
-        break;
+      start[i] = it->blobs[best];
+    }
+    if (!all) continue;
+    acq.UpdateStatics(true);
+    bool rtl = false;
+    std::string evidence;
+    if (acq.DecideDirection()) {
+      rtl = acq.right_to_left();
+      evidence = acq.direction_evidence();
+    } else {
+      // Not translating (e.g. a treadmill): the toe marker is anterior of the heel (of the
+      // malleolus when the heel carries no marker; the malleolus anterior of the heel when the
+      // toe carries none). Without foot markers it is not decidable: left to right, said so.
+      if (set_[kMT] && set_[kH]) {
+        rtl = start[kMT].center.x < start[kH].center.x;
+        evidence = "labelled heel -> metatarsal direction";
+      } else if (set_[kMT] && set_[kM]) {
+        rtl = start[kMT].center.x < start[kM].center.x;
+        evidence = "labelled malleolus -> metatarsal direction";
+      } else if (set_[kH] && set_[kM]) {
+        rtl = start[kM].center.x < start[kH].center.x;
+        evidence = "labelled heel -> malleolus direction";
+      } else {
+        evidence = "not decidable from the labels (no foot marker, not translating): left_to_right assumed";
       }
+    }
+    StartPass(c, start, static_cast<int>(it - buf.begin()), rtl, evidence, true);
+    user_.reset();
+    return true;
+  }
+  return false;
+}
+
+void ClipTracking::AcquisitionStep(const FrameDetections& f) {
+  if (std::isfinite(last_acq_t_)) acq_span_s_ += f.time_s - last_acq_t_;
+  last_acq_t_ = f.time_s;
+  // The frames leaving the acquisition windows (the same for every look: the windows move
+  // together), with the most moving blobs any look found in each.
+  std::vector<FrameDetections> left;
+  std::vector<size_t> left_moving;
+  bool primary = true;
+  const bool search = !gate_ || gate_->NeedsSearch(bgr_, f.time_s);
+  for (Cue& c : cues_) {
+    if (!c.acq) continue;
+    FrameDetections fc;
+    fc.frame = f.frame;
+    fc.time_s = f.time_s;
+    fc.missed_before = f.missed_before;
+    if (search) {
+      c.detector.Detect(bgr_, full_, &fc.blobs, c.level, /*split_large=*/true);
+      c.last_search = fc.blobs;
+    } else {
+      fc.blobs = c.last_search;  // the view is unchanged: the same blobs
+    }
+    evicted_.clear();
+    c.acq->Add(std::move(fc), &evicted_);
+    c.max_any = std::max(c.max_any, c.acq->max_any());
+    c.max_moving = std::max(c.max_moving, c.acq->max_moving());
+    const std::vector<FrameDetections>& mine = primary ? left : evicted_;
+    if (primary) {
+      left = std::move(evicted_);
+      left_moving.assign(left.size(), 0);
+    }
+    for (size_t k = 0; k < mine.size() && k < left.size(); ++k)
+      left_moving[k] = std::max(left_moving[k], MovingBlobs(mine[k], c.acq->statics()));
+    primary = false;
+  }
+  for (size_t k = 0; k < left.size(); ++k) NoSubject(left[k], left_moving[k]);
+  ++(search ? res_.full_frame_detections : res_.unchanged_acquisition_frames);
+  if (user_) {
+    TryUserLabels(false);
+    return;
+  }
+  for (size_t c = 0; c < cues_.size(); ++c) {
+    if (!cues_[c].acq) continue;
+    if (!cues_[c].acq->TryLabel()) {
+      // A look waiting to tell equally good labellings apart holds the later looks back
+      // (else a weaker look's labelling would win meanwhile).
+      if (cues_[c].acq->waiting()) break;
       continue;
     }
-    // --- Tracking: windows around the predictions; the whole frame every reacquire_every
-    // frames while a marker is lost (a marker that has left the view would otherwise cost a
-    // whole-frame search on every remaining frame).
-    last_acq_t = std::numeric_limits<double>::quiet_NaN();  // a pass is not acquisition time
-    f.blobs.clear();
-    BlobDetector& det = cues[chosen].detector;
-    const std::vector<SearchWindow> windows = leg->Predict(f.time_s, image);
-    ++since_full;
-    const double kept_level = leg->FullFrameLevel();
-    bool whole = false;
-    if (leg->NeedsFullFrame() && since_full >= opt.reacquire_every) {
-      since_full = 0;
-      det.Detect(bgr, full, &f.blobs, kept_level);
-      ++res.full_frame_detections;
-      whole = true;
-    } else {
-      for (const SearchWindow& w : windows) det.Detect(bgr, w.rect, &f.blobs, w.level);
-    }
-    StepResult r = leg->Update(f.blobs);
-    {
-      // For the check both ways (finish_pass): the forward's own blobs (inside its windows, at
-      // each marker's own level, or the whole frame), and the rest of the body's box (the
-      // windows and the markers, grown by kBothWaysBoxMargin of its larger side) at the lowest
-      // marker level.
-      FrameDetections kept{f.frame, f.time_s, f.missed_before, f.blobs};
-      cv::Rect2d box;
-      bool any = false;
-      auto grow = [&](const cv::Rect2d& b) { box = any ? (box | b) : b; any = true; };
-      for (const SearchWindow& w : windows) grow(cv::Rect2d(w.rect));
-      for (int i = 0; i < kNumLandmarks; ++i)
-        if (set[i] && std::isfinite(r.points[i].p.x)) grow(cv::Rect2d(r.points[i].p, cv::Size2d(1, 1)));
-      if (!whole && any) {
-        const double m = kBothWaysBoxMargin * std::max(box.width, box.height);
-        const cv::Rect grown(cv::Point(static_cast<int>(std::floor(box.x - m)), static_cast<int>(std::floor(box.y - m))),
-                             cv::Point(static_cast<int>(std::ceil(box.br().x + m)), static_cast<int>(std::ceil(box.br().y + m))));
-        std::vector<Blob> around;
-        if (const cv::Rect roi = grown & full; roi.area() > 0) det.Detect(bgr, roi, &around, kept_level);
-        for (Blob& b : around) {
-          bool inside = false;
-          for (const SearchWindow& w : windows) inside |= cv::Rect2d(w.rect).contains(b.center);
-          if (!inside) kept.blobs.push_back(std::move(b));
-        }
-      }
-      pass_frames.push_back(std::move(kept));
-    }
-    TrackedFrame tf;
-    tf.pass = pass;
-    tf.frame = f.frame;
-    tf.time_s = f.time_s;
-    tf.points = r.points;
-    tf.flags = std::move(r.flags);
-    if (f.missed_before) tf.flags.push_back("missing_source_frame_before");
-    res.frames.push_back(std::move(tf));
-    if (leg->AllLostFor(opt.pass_end_s)) {
-      // The subject has left the view: acquisition again (a later pass).
-      finish_pass();
-      leg.reset();
-      new_acquisitions();
-    }
+    Acquisition& acq = *cues_[c].acq;
+    StartPass(c, acq.LabelledBlobs(), acq.label_index(), acq.right_to_left(), acq.direction_evidence(), false);
+    break;
   }
-  if (res.frames.empty() && (cues.empty() || !cues[0].acq || cues[0].acq->frames().empty()))
-    throw InputError(Cat(video.string(), ": no decodable video frame"));
-  if (!leg) {
-    // The clip ended during acquisition: a clip shorter than the static window is judged on
-    // all of it; then whatever is left in the window has no subject.
-    if (user) try_user_labels(true);
-    for (size_t c = 0; c < cues.size() && !leg; ++c) {
-      if (!cues[c].acq) continue;
-      Acquisition& acq = *cues[c].acq;
-      acq.UpdateStatics(true);
-      if (acq.TryLabel(/*clip_ended=*/true))
-        start_pass(c, acq.LabelledBlobs(), acq.label_index(), acq.right_to_left(),
-                   acq.direction_evidence(), false);
-      cues[c].max_moving = std::max(cues[c].max_moving, acq.max_moving());
-    }
-    if (!leg && chosen >= 0 && cues[chosen].acq)
-      for (const FrameDetections& e : cues[chosen].acq->frames())
-        no_subject(e, moving_blobs(e, cues[chosen].acq->statics()));
-  }
-  if (leg) finish_pass();
-  if (res.passes.empty()) {
-    const double searched = res.frames.empty() ? 0.0 : res.frames.back().time_s - res.frames.front().time_s;
-    size_t max_any = 0, max_moving = 0;
-    for (const Cue& c : cues) {
-      max_any = std::max(max_any, c.max_any);
-      max_moving = std::max(max_moving, c.max_moving);
-    }
-    std::string looks;
-    for (const Cue& c : cues) looks += Cat(looks.empty() ? "" : " or ", MarkerKindName(c.kind));
-    const long long ms = std::lround(std::max(searched, acq_span_s) * 1000);
-    if (max_any == 0 || max_moving == 0)
-      throw NotLabelled(Cat(video.string(), ": no markers found in the whole clip (", ms,
-                                " ms searched: no moving ", looks,
-                                " blob standing out from its background",
-                                max_any > 0 ? "; only static ones, e.g. lamps" : "", ")"),
-                        max_moving);
-    if (max_moving < static_cast<size_t>(n_set))
-      throw NotLabelled(Cat(video.string(), ": found at most ", max_moving,
-                            " moving markers anywhere in the clip (", ms, " ms searched, ", looks,
-                            "), need all ", n_set, " (", LandmarkSetText(set),
-                            ") visible in one frame; a marker on clothing of its own shade (white "
-                            "on a white or light grey garment, a colour on a shirt of that "
-                            "colour) does not stand out"),
-                        max_moving);
-    throw NotLabelled(Cat(video.string(), ": could not label the ", n_set, " markers (",
-                          LandmarkSetText(set), ") anywhere in the clip (", ms,
-                          " ms searched: no frame with ", n_set, " moving markers in the expected "
-                          "body order; a marker on clothing of its own shade does not stand "
-                          "out); give approximate positions with --labels"),
-                      max_moving);
-  }
-  res.timing = sampler.stats();
-  res.rate_hz = sampler.output_rate_hz();
-  res.camera = camera.Summary();
+}
 
+FrameDetections ClipTracking::KeptDetections(const FrameDetections& f, const std::vector<SearchWindow>& windows,
+                                             const StepResult& r, bool whole, double kept_level) {
+  // The forward's own blobs (inside its windows, at each marker's own level, or the whole
+  // frame), and the rest of the body's box (the windows and the markers, grown by
+  // kBothWaysBoxMargin of its larger side) at the lowest marker level.
+  FrameDetections kept{f.frame, f.time_s, f.missed_before, f.blobs};
+  cv::Rect2d box;
+  bool any = false;
+  auto grow = [&](const cv::Rect2d& b) { box = any ? (box | b) : b; any = true; };
+  for (const SearchWindow& w : windows) grow(cv::Rect2d(w.rect));
+  for (int i = 0; i < kNumLandmarks; ++i)
+    if (set_[i] && std::isfinite(r.points[i].p.x)) grow(cv::Rect2d(r.points[i].p, cv::Size2d(1, 1)));
+  if (whole || !any) return kept;
+  const double m = kBothWaysBoxMargin * std::max(box.width, box.height);
+  const cv::Rect grown(cv::Point(static_cast<int>(std::floor(box.x - m)), static_cast<int>(std::floor(box.y - m))),
+                       cv::Point(static_cast<int>(std::ceil(box.br().x + m)), static_cast<int>(std::ceil(box.br().y + m))));
+  std::vector<Blob> around;
+  if (const cv::Rect roi = grown & full_; roi.area() > 0) cues_[chosen_].detector.Detect(bgr_, roi, &around, kept_level);
+  for (Blob& b : around) {
+    bool inside = false;
+    for (const SearchWindow& w : windows) inside |= cv::Rect2d(w.rect).contains(b.center);
+    if (!inside) kept.blobs.push_back(std::move(b));
+  }
+  return kept;
+}
+
+void ClipTracking::TrackingStep(FrameDetections& f) {
+  // Windows around the predictions; the whole frame every reacquire_every frames while a marker
+  // is lost (a marker that has left the view would otherwise cost a whole-frame search on every
+  // remaining frame).
+  last_acq_t_ = std::numeric_limits<double>::quiet_NaN();  // a pass is not acquisition time
+  f.blobs.clear();
+  BlobDetector& det = cues_[chosen_].detector;
+  const std::vector<SearchWindow> windows = leg_->Predict(f.time_s, image_);
+  ++since_full_;
+  const double kept_level = leg_->FullFrameLevel();
+  bool whole = false;
+  if (leg_->NeedsFullFrame() && since_full_ >= opt_.reacquire_every) {
+    since_full_ = 0;
+    det.Detect(bgr_, full_, &f.blobs, kept_level);
+    ++res_.full_frame_detections;
+    whole = true;
+  } else {
+    for (const SearchWindow& w : windows) det.Detect(bgr_, w.rect, &f.blobs, w.level);
+  }
+  StepResult r = leg_->Update(f.blobs);
+  pass_frames_.push_back(KeptDetections(f, windows, r, whole, kept_level));
+  TrackedFrame tf;
+  tf.pass = pass_;
+  tf.frame = f.frame;
+  tf.time_s = f.time_s;
+  tf.points = r.points;
+  tf.flags = std::move(r.flags);
+  if (f.missed_before) tf.flags.push_back("missing_source_frame_before");
+  res_.frames.push_back(std::move(tf));
+  if (leg_->AllLostFor(opt_.pass_end_s)) {
+    // The subject has left the view: acquisition again (a later pass).
+    FinishPass();
+    leg_.reset();
+    NewAcquisitions();
+  }
+}
+
+void ClipTracking::EndDuringAcquisition() {
+  if (user_) TryUserLabels(true);
+  for (size_t c = 0; c < cues_.size() && !leg_; ++c) {
+    if (!cues_[c].acq) continue;
+    Acquisition& acq = *cues_[c].acq;
+    acq.UpdateStatics(true);
+    if (acq.TryLabel(/*clip_ended=*/true))
+      StartPass(c, acq.LabelledBlobs(), acq.label_index(), acq.right_to_left(), acq.direction_evidence(), false);
+    cues_[c].max_moving = std::max(cues_[c].max_moving, acq.max_moving());
+  }
+  if (!leg_ && chosen_ >= 0 && cues_[chosen_].acq)
+    for (const FrameDetections& e : cues_[chosen_].acq->frames()) NoSubject(e, MovingBlobs(e, cues_[chosen_].acq->statics()));
+}
+
+void ClipTracking::ThrowNotLabelled() const {
+  const double searched = res_.frames.empty() ? 0.0 : res_.frames.back().time_s - res_.frames.front().time_s;
+  size_t max_any = 0, max_moving = 0;
+  for (const Cue& c : cues_) {
+    max_any = std::max(max_any, c.max_any);
+    max_moving = std::max(max_moving, c.max_moving);
+  }
+  std::string looks;
+  for (const Cue& c : cues_) looks += Cat(looks.empty() ? "" : " or ", MarkerKindName(c.kind));
+  const long long ms = std::lround(std::max(searched, acq_span_s_) * 1000);
+  if (max_any == 0 || max_moving == 0)
+    throw NotLabelled(Cat(video_.string(), ": no markers found in the whole clip (", ms, " ms searched: no moving ",
+                          looks, " blob standing out from its background",
+                          max_any > 0 ? "; only static ones, e.g. lamps" : "", ")"),
+                      max_moving);
+  if (max_moving < static_cast<size_t>(n_set_))
+    throw NotLabelled(Cat(video_.string(), ": found at most ", max_moving, " moving markers anywhere in the clip (", ms,
+                          " ms searched, ", looks, "), need all ", n_set_, " (", LandmarkSetText(set_),
+                          ") visible in one frame; a marker on clothing of its own shade (white "
+                          "on a white or light grey garment, a colour on a shirt of that "
+                          "colour) does not stand out"),
+                      max_moving);
+  throw NotLabelled(Cat(video_.string(), ": could not label the ", n_set_, " markers (", LandmarkSetText(set_),
+                        ") anywhere in the clip (", ms, " ms searched: no frame with ", n_set_,
+                        " moving markers in the expected "
+                        "body order; a marker on clothing of its own shade does not stand "
+                        "out); give approximate positions with --labels"),
+                    max_moving);
+}
+
+void ClipTracking::Summarise() {
   // A pass runs from its first to its last tracked frame; the lost frames around it (the
   // subject leaving, pass_end_s) have no subject.
-  for (size_t p = 0; p < res.passes.size(); ++p) {
-    TrackPass& tp = res.passes[p];
-    for (TrackedFrame& fr : res.frames) {
+  for (size_t p = 0; p < res_.passes.size(); ++p) {
+    TrackPass& tp = res_.passes[p];
+    for (TrackedFrame& fr : res_.frames) {
       if (fr.pass != static_cast<int>(p)) continue;
       bool any = false;
       for (const TrackedPoint& q : fr.points) any |= q.status == MarkerStatus::kTracked;
@@ -929,27 +967,26 @@ TrackResult TrackVideoOnce(const std::filesystem::path& video, const TrackOption
       tp.last_frame = fr.frame;
       tp.last_time_s = fr.time_s;
     }
-    for (TrackedFrame& fr : res.frames)
-      if (fr.pass == static_cast<int>(p) && (fr.frame < tp.first_frame || fr.frame > tp.last_frame))
-        fr.pass = -1;
+    for (TrackedFrame& fr : res_.frames)
+      if (fr.pass == static_cast<int>(p) && (fr.frame < tp.first_frame || fr.frame > tp.last_frame)) fr.pass = -1;
   }
 
-  FillGaps(&res.frames, opt.max_gap_frames, set);
-  Judge(&res);
+  FillGaps(&res_.frames, opt_.max_gap_frames, set_);
+  Judge(&res_);
   // Reported confidence of a tracked marker-frame: the probability that it is within 1 px
   // (tracker/confidence.h). The verdict above is on the tracker's own scores; filled frames keep
   // theirs (gap-length based) and lost ones 0.
-  for (TrackedFrame& fr : res.frames)
+  for (TrackedFrame& fr : res_.frames)
     for (TrackedPoint& p : fr.points)
       if (p.status == MarkerStatus::kTracked) p.confidence = CalibratedConfidence(p.confidence);
   double nf = 0;
-  for (const TrackedFrame& fr : res.frames) nf += fr.pass >= 0;
+  for (const TrackedFrame& fr : res_.frames) nf += fr.pass >= 0;
   for (int l = 0; l < kNumLandmarks; ++l) {
-    if (!set[l]) continue;
-    LandmarkSummary& s = res.summary[l];
+    if (!set_[l]) continue;
+    LandmarkSummary& s = res_.summary[l];
     double csum = 0;
     int cn = 0;
-    for (const TrackedFrame& fr : res.frames) {
+    for (const TrackedFrame& fr : res_.frames) {
       if (fr.pass < 0) continue;
       const TrackedPoint& p = fr.points[l];
       if (p.status == MarkerStatus::kTracked) s.tracked_fraction += 1;
@@ -962,7 +999,43 @@ TrackResult TrackVideoOnce(const std::filesystem::path& video, const TrackOption
     s.lost_fraction /= std::max(nf, 1.0);
     s.mean_confidence = cn ? csum / cn : 0.0;
   }
-  return res;
+}
+
+TrackResult ClipTracking::Run() {
+  bool first_frame = true;
+  FrameDetections f;
+  while (Next(&f)) {
+    if (first_frame) {
+      for (Cue& c : cues_) {
+        c.noise = c.detector.EstimateNoise(bgr_);
+        c.level = std::max(opt_.min_level_floor, opt_.noise_snr * c.noise);
+      }
+      // The gate compares grey block means: the first look's noise (min(B, G, R) or chroma) is a
+      // bound on the grey noise's scale, not its value; the level is at least kMinLevel.
+      if (opt_.acquisition_change_gate && !cues_.empty())
+        gate_.emplace(ChangeGateOptions{.noise_sigma = cues_[0].noise, .max_interval_s = opt_.gate_interval_s});
+      first_frame = false;
+    }
+    if (leg_) {
+      TrackingStep(f);
+    } else {
+      AcquisitionStep(f);
+    }
+  }
+  if (res_.frames.empty() && (cues_.empty() || !cues_[0].acq || cues_[0].acq->frames().empty()))
+    throw InputError(Cat(video_.string(), ": no decodable video frame"));
+  if (!leg_) EndDuringAcquisition();
+  if (leg_) FinishPass();
+  if (res_.passes.empty()) ThrowNotLabelled();
+  res_.timing = sampler_.stats();
+  res_.rate_hz = sampler_.output_rate_hz();
+  res_.camera = camera_.Summary();
+  Summarise();
+  return std::move(res_);
+}
+
+TrackResult TrackVideoOnce(const std::filesystem::path& video, const TrackOptions& opt) {
+  return ClipTracking(video, opt).Run();
 }
 
 }  // namespace
