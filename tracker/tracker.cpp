@@ -561,6 +561,17 @@ ClipTracking::ClipTracking(const std::filesystem::path& video, const TrackOption
   NewAcquisitions();
 }
 
+// The frame a tracking step's result `r` reports, in pass `pass`.
+TrackedFrame TrackedFrameOf(int pass, const FrameDetections& f, StepResult&& r) {
+  TrackedFrame tf;
+  tf.pass = pass;
+  tf.frame = f.frame;
+  tf.time_s = f.time_s;
+  tf.points = r.points;
+  tf.flags = std::move(r.flags);
+  return tf;
+}
+
 bool ClipTracking::Next(FrameDetections* f) {
   long long index = 0;
   double t = 0.0;
@@ -677,13 +688,7 @@ void ClipTracking::StartPass(size_t c, const std::array<Blob, kNumLandmarks>& st
     LegTracker back(opt_, start, -buf[label_k].time_s, vneg, statics_, min_level, extras, extra_vneg);
     for (int k = label_k - 1; k >= 0; --k) {
       back.Predict(-buf[k].time_s, image_);
-      StepResult r = back.Update(buf[k].blobs);
-      TrackedFrame tf;
-      tf.pass = pass_;
-      tf.frame = buf[k].frame;
-      tf.time_s = buf[k].time_s;
-      tf.points = r.points;
-      tf.flags = std::move(r.flags);
+      TrackedFrame tf = TrackedFrameOf(pass_, buf[k], back.Update(buf[k].blobs));
       if (buf[k + 1].missed_before) tf.flags.push_back("missing_source_frame_after");
       before.push_back(std::move(tf));
     }
@@ -707,13 +712,7 @@ void ClipTracking::StartPass(size_t c, const std::array<Blob, kNumLandmarks>& st
   if (pass_ == 0) res_.segment_length_px = leg_->reference_lengths();
   for (size_t k = label_k + 1; k < buf.size(); ++k) {
     leg_->Predict(buf[k].time_s, image_);
-    StepResult r = leg_->Update(buf[k].blobs);
-    TrackedFrame f;
-    f.pass = pass_;
-    f.frame = buf[k].frame;
-    f.time_s = buf[k].time_s;
-    f.points = r.points;
-    f.flags = std::move(r.flags);
+    TrackedFrame f = TrackedFrameOf(pass_, buf[k], leg_->Update(buf[k].blobs));
     if (buf[k].missed_before) f.flags.push_back("missing_source_frame_before");
     res_.frames.push_back(std::move(f));
   }
@@ -893,12 +892,7 @@ void ClipTracking::TrackingStep(FrameDetections& f) {
   }
   StepResult r = leg_->Update(f.blobs);
   pass_frames_.push_back(KeptDetections(f, windows, r, whole, kept_level));
-  TrackedFrame tf;
-  tf.pass = pass_;
-  tf.frame = f.frame;
-  tf.time_s = f.time_s;
-  tf.points = r.points;
-  tf.flags = std::move(r.flags);
+  TrackedFrame tf = TrackedFrameOf(pass_, f, std::move(r));
   if (f.missed_before) tf.flags.push_back("missing_source_frame_before");
   res_.frames.push_back(std::move(tf));
   if (leg_->AllLostFor(opt_.pass_end_s)) {
