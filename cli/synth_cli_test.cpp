@@ -35,7 +35,7 @@ TEST(SynthCli, BadOptionsExitThreeWithOneLine) {
       {"--fps 24", "fps"},           {"--width 0", "width"},        {"--duration 0", "duration"},
       {"--duration -1", "duration"}, {"--direction up", "direction"}, {"--marker-color 1,2", "marker-color"},
       {"--marker neon", "marker"},   {"--noise -1", "noise"},        {"--height 7", "height"},
-      {"--skin-artefact big", "skin-artefact"}};
+      {"--skin-artefact big", "skin-artefact"}, {"--plate-force raw", "plate-force"}};
   for (const auto& [args, name] : cases) {
     const auto r = RunSagitta("synth --out " + out.string() + " " + args);
     EXPECT_EQ(r.code, 3) << args << ": " << r.output;
@@ -112,6 +112,39 @@ TEST(SynthCli, HelpListsTheOptions) {
   }
 }
 
+
+// --plate-force: the default keeps the plate force in the motion's band (synth/grf.h), so Winter's
+// heel-strike transient (Rx +37.3 N at HCR, his Table A.5) is gone; as_measured keeps it.
+TEST(SynthCli, PlateForceAsMeasuredKeepsWintersHeelStrikeTransient) {
+  const std::string common = " --width 320 --height 240 --duration 4 --no-calib --seed 3 ";
+  const fs::path band = Scratch("plate_band"), measured = Scratch("plate_measured");
+  ASSERT_EQ(RunSagitta("synth --out " + band.string() + common).code, 0);
+  ASSERT_EQ(RunSagitta("synth --out " + measured.string() + common + "--plate-force as_measured").code, 0);
+  // The largest forward force over the first 20 ms of load (ltr: +x is forward).
+  auto heel_strike_fx = [](const fs::path& csv) {
+    std::istringstream in(Slurp(csv));
+    std::string line;
+    std::getline(in, line);
+    EXPECT_EQ(line, "time_s,fx_N,fy_N,cop_x_m");
+    int loaded = 0;
+    double max_fx = -1e9;
+    while (std::getline(in, line) && loaded < 20) {
+      std::istringstream r(line);
+      std::string t, fx, fy;
+      std::getline(r, t, ',');
+      std::getline(r, fx, ',');
+      std::getline(r, fy, ',');
+      if (std::stod(fy) <= 0.0 && loaded == 0) continue;
+      ++loaded;
+      max_fx = std::max(max_fx, std::stod(fx));
+    }
+    return max_fx;
+  };
+  EXPECT_NEAR(heel_strike_fx(measured / "forces.csv"), 37.3, 3.0);
+  EXPECT_LT(heel_strike_fx(band / "forces.csv"), 10.0);
+  EXPECT_THAT(Slurp(band / "synth.json"), HasSubstr("\"model\": \"motion_band:"));
+  EXPECT_THAT(Slurp(measured / "synth.json"), HasSubstr("\"model\": \"as_measured:"));
+}
 
 // truth_loads.csv (issue 12 item 3): Newton-Euler on the rigid skeleton's bones and the synth
 // forces. The synth walk is Winter's trial, so the bones' push-off ankle moment must match
