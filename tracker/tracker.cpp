@@ -410,7 +410,14 @@ void Judge(TrackResult* res) {
   // trusted; more than a few such marker-frames say a labelling or a stretch of tracking was wrong.
   for (size_t p = 0; p < res->passes.size(); ++p) {
     const BothWaysCheck& bw = res->passes[p].both_ways;
-    if (!bw.checked || bw.compared == 0) continue;
+    if (!bw.checked) {
+      // No second labelling: nothing independent confirms this pass's labels (TrackWarnings
+      // says the same), so the clip is not `ok` on the tracker's word alone.
+      worsen(TrackVerdict::kReview, Cat("pass ", p + 1, " not tracked both ways (", bw.note,
+                                        "): its positions rest on one labelling"));
+      continue;
+    }
+    if (bw.compared == 0) continue;
     const long long apart = bw.DisagreedTotal();
     if (apart <= kReviewBothWaysFraction * static_cast<double>(bw.compared)) continue;
     std::string which;

@@ -96,6 +96,26 @@ TEST(Tracker, LongGapStaysLost) {
   EXPECT_GE(s.tracked_fraction, 0.995);
 }
 
+// A pass that cannot be tracked a second time from another labelling (too short after its own)
+// rests on one labelling: the verdict is at best `review`, and says why.
+TEST(Tracker, APassNotCheckedBothWaysIsReviewNotOk) {
+  testclip::WalkerOptions o;
+  o.duration_s = 1.0;
+  const fs::path clip = fs::path(::testing::TempDir()) / "walker_short.mp4";
+  const auto truth = testclip::WriteWalkerClip(clip, o);
+  const TrackResult r = TrackVideo(clip, TrackOptions{});
+  ASSERT_EQ(r.passes.size(), 1u);
+  EXPECT_FALSE(r.passes[0].both_ways.checked) << r.passes[0].both_ways.note;
+  EXPECT_NE(r.verdict, TrackVerdict::kOk);
+  bool said = false;
+  for (const std::string& why : r.verdict_reasons) said |= why.find("pass 1 not tracked both ways") != std::string::npos;
+  EXPECT_TRUE(said);
+  // The positions themselves are right: the verdict is about what confirms them.
+  const TrackScore s = Score(r, truth, o.fps);
+  EXPECT_EQ(s.swapped, 0);
+  EXPECT_LE(s.max_px, 1.5);
+}
+
 TEST(Tracker, TooFewOrNoMarkersAreProcessingErrors) {
   testclip::WalkerOptions o;
   o.duration_s = 1.6;
