@@ -668,10 +668,15 @@ void ComputeJointAngles(KinematicsResult* r) {
     if (a != r->segments.end() && b != r->segments.end()) {
       for (std::size_t i = 0; i < n; ++i) v[i] = JointAngle(d, a->second.angle_rad[i], b->second.angle_rad[i]);
     }
+    // The median into (-pi, pi], and every sample to within pi of the median: a joint's range is
+    // well under a turn, so a sample a turn away is the same angle (segment angles that wrapped
+    // at +-pi on different frames), not 345 deg of dorsiflexion.
     const double med = Median(v);
     if (std::isfinite(med)) {
-      const double shift = 2.0 * std::numbers::pi * std::round(med / (2.0 * std::numbers::pi));
-      for (double& x : v) x -= shift;
+      const double turn = 2.0 * std::numbers::pi;
+      const double centre = med - turn * std::round(med / turn);
+      for (double& x : v)
+        if (std::isfinite(x)) x -= turn * std::round((x - centre) / turn);
     }
     r->joint_angles_rad[d.name] = std::move(v);
   }
@@ -740,6 +745,42 @@ void RigidityWarnings(const KinematicsOptions& options, KinematicsResult* r) {
   }
 }
 
+// A joint angle beyond what the joint can reach says that a marker is wrong on those frames (a
+// tracker's wrong-but-tracked marker, a swapped label), not the body. Ranges: the active ranges of
+// motion (AAOS: hip extension 30 / flexion 120 deg; knee hyperextension ~10 / flexion ~140; ankle
+// plantarflexion 50 / dorsiflexion 20), each end widened by 20 deg for skin markers and for the
+// offsets of the marker-based angle definitions (docs/conventions.md).
+struct JointRange {
+  const char* name;
+  double min_deg, max_deg;
+};
+constexpr std::array<JointRange, 3> kJointRangeDeg = {
+    {{"hip_flexion", -50.0, 140.0}, {"knee_flexion", -30.0, 160.0}, {"ankle_dorsiflexion", -70.0, 40.0}}};
+
+void JointRangeWarnings(KinematicsResult* r) {
+  for (const JointRange& j : kJointRangeDeg) {
+    const auto it = r->joint_angles_rad.find(j.name);
+    if (it == r->joint_angles_rad.end()) continue;
+    int count = 0;
+    std::size_t worst = 0;
+    double worst_excess = 0.0;
+    for (std::size_t i = 0; i < it->second.size(); ++i) {
+      const double deg = it->second[i] * kRadToDeg;
+      if (!std::isfinite(deg)) continue;
+      const double excess = std::max(j.min_deg - deg, deg - j.max_deg);
+      if (excess <= 0.0) continue;
+      ++count;
+      if (excess > worst_excess) worst_excess = excess, worst = i;
+    }
+    if (count == 0) continue;
+    r->joint_angles_outside_range[j.name] = count;
+    r->warnings.push_back(Cat(j.name, " ", std::lround(it->second[worst] * kRadToDeg), " deg at frame ", r->frame[worst],
+                              " (", count, " frame", count == 1 ? "" : "s", " outside ", j.min_deg, "..", j.max_deg,
+                              " deg, beyond what the joint can reach): a marker is probably wrong there; check the "
+                              "tracking's flags for those frames"));
+  }
+}
+
 }  // namespace
 
 KinematicsResult ComputeKinematics(const LandmarkTable& input_m_lab, const Subject& subject,
@@ -790,6 +831,7 @@ KinematicsResult ComputeKinematics(const LandmarkTable& input_m_lab, const Subje
                    [](const GaitEvent& a, const GaitEvent& b) { return a.time_s < b.time_s; });
   NormaliseCycles(grid, options, &r);
   RigidityWarnings(options, &r);
+  JointRangeWarnings(&r);
   return r;
 }
 

@@ -207,8 +207,12 @@ struct KinematicsResult {
   // at the median of the coordinates' cut-offs. kinematics.json "processing.force_filter".
   ButterworthOptions force_filter;
   // Markers far from rigid (KinematicsOptions::warn_*): one line each, e.g. "thigh length varies
-  // 5.1 % (robust SD) over the clip: ...". Also in kinematics.json "warnings".
+  // 5.1 % (robust SD) over the clip: ..."; joint angles beyond their range (below). Also in
+  // kinematics.json "warnings".
   std::vector<std::string> warnings;
+  // Per joint angle with frames beyond what the joint can reach (kinematics.cpp kJointRangeDeg:
+  // hip -50..140, knee -30..160, ankle -70..40 deg): how many frames; each is also a warning.
+  std::map<std::string, int> joint_angles_outside_range;
   // Per segment: robust SD of the filtered markers' proximal-distal distance / its median.
   std::map<std::string, double> length_variation;
   // Segments computed, by name (BodyModel(model) is the immutable body model the dynamics walk).

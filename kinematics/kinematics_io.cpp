@@ -185,6 +185,7 @@ void WriteKinematicsDir(const std::filesystem::path& dir, const KinematicsResult
                        {"min_run_samples", r.force_filter.min_run_samples}}}};
   j["warnings"] = r.warnings;
   j["length_variation"] = r.length_variation;
+  j["joint_angles_outside_range"] = r.joint_angles_outside_range;
   nlohmann::json model = nlohmann::json::object();
   for (const std::string& s : segs) {
     const SegmentModel& m = r.model.at(s);
@@ -285,6 +286,8 @@ KinematicsResult ReadKinematicsDir(const std::filesystem::path& dir) {
     }
     if (j.contains("warnings")) r.warnings = j["warnings"].get<std::vector<std::string>>();
     if (j.contains("length_variation")) r.length_variation = j["length_variation"].get<std::map<std::string, double>>();
+    if (j.contains("joint_angles_outside_range"))
+      r.joint_angles_outside_range = j["joint_angles_outside_range"].get<std::map<std::string, int>>();
     for (const auto& m : need(j, "missing_segments", "")) {
       r.missing.push_back({need(m, "segment", "missing_segments[].").get<std::string>(),
                            need(m, "reason", "missing_segments[].").get<std::string>()});

@@ -245,6 +245,59 @@ TEST(Kinematics, MissingLandmarksAreReportedNotInvented) {
   EXPECT_NEAR(r.segments.at("foot").angle_rad[150], mo.foot.v(1.5), 1e-3);
 }
 
+// A joint angle is one series within half a turn of its median. Wrong foot markers (a tracker on
+// other blobs) can turn the foot's marker vector once round over a few frames; the segment angle,
+// unwrapped in time, then carries a whole turn into every later frame, and the joint angle of the
+// frames on the other side of the median was a turn away (345 deg of dorsiflexion on a sweep
+// clip, for a true -15). Here the metatarsal circles the heel once over frames 140-169.
+TEST(Kinematics, JointAnglesStayWithinHalfATurnOfTheirMedian) {
+  const Motion mo;
+  LandmarkTable t = mo.Table();
+  const int heel = LandmarkIndex(Landmark::kHeel), met = LandmarkIndex(Landmark::kMetatarsal);
+  for (int i = 140; i < 170; ++i) {
+    const double a = mo.foot.v(i / mo.fs) + 2 * kPi * (i - 140) / 30.0;
+    t.x[met][i] = t.x[heel][i] + mo.foot_len * std::cos(a);
+    t.y[met][i] = t.y[heel][i] + mo.foot_len * std::sin(a);
+  }
+  const KinematicsResult r = ComputeKinematics(t, Mass(70.0), Opt());
+  const std::vector<double>& ankle = r.joint_angles_rad.at("ankle_dorsiflexion");
+  // Away from the corrupted frames (and the filter's reach around them) the ankle is the motion's:
+  // its samples span well under half a turn, and each side of the spin agrees with the clean run.
+  const KinematicsResult clean = ComputeKinematics(mo.Table(), Mass(70.0), Opt());
+  double worst = 0.0;
+  for (int i = 0; i < static_cast<int>(ankle.size()); ++i) {
+    if (i >= 130 && i < 180) continue;
+    ASSERT_TRUE(std::isfinite(ankle[i])) << i;
+    worst = std::max(worst, std::abs(ankle[i] - clean.joint_angles_rad.at("ankle_dorsiflexion")[i]));
+  }
+  EXPECT_LT(worst, 0.01);  // 0.0014 rad measured (the filter's tail); a turn is 6.28
+}
+
+// A joint angle beyond what the joint can reach is a warning naming the joint and the frame (a
+// marker is wrong there), and kinematics.json counts the frames; a plausible motion gives none.
+TEST(Kinematics, JointAnglesBeyondTheirRangeAreWarnedOf) {
+  const Motion mo;
+  const KinematicsResult clean = ComputeKinematics(mo.Table(), Mass(70.0), Opt());
+  EXPECT_TRUE(clean.joint_angles_outside_range.empty());
+  for (const std::string& w : clean.warnings) EXPECT_EQ(w.find("beyond what the joint can reach"), std::string::npos) << w;
+  // The malleolus taken 0.6 m forward for 0.2 s (a tracker on another blob): the shank points
+  // forward of the thigh, a knee hyperextended far past -30 deg (the clean knee is 3-16 deg there).
+  LandmarkTable t = mo.Table();
+  const int mal = LandmarkIndex(Landmark::kMalleolus);
+  for (int i = 140; i < 160; ++i) t.x[mal][i] += 0.6;
+  const KinematicsResult r = ComputeKinematics(t, Mass(70.0), Opt());
+  ASSERT_EQ(r.joint_angles_outside_range.count("knee_flexion"), 1u);
+  const int frames = r.joint_angles_outside_range.at("knee_flexion");
+  EXPECT_GE(frames, 10);
+  EXPECT_LE(frames, 30);  // the 20 frames, widened a little by the filter
+  bool said = false;
+  for (const std::string& w : r.warnings) said |= w.rfind("knee_flexion ", 0) == 0 && w.find("at frame 1") != std::string::npos;
+  EXPECT_TRUE(said);
+  double min_knee = 0.0;
+  for (int i = 140; i < 160; ++i) min_knee = std::min(min_knee, r.joint_angles_rad.at("knee_flexion")[i] * 180.0 / kPi);
+  EXPECT_LT(min_knee, -30.0);
+}
+
 // The subject file's explicit parameters replace the table (the method paper's Table 1 style,
 // CM beyond the proximal end for the ½HAT).
 TEST(Kinematics, SubjectSegmentsOverrideTheTable) {
