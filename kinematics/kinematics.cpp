@@ -285,6 +285,71 @@ std::vector<double> UniformGrid(const std::vector<double>& time_s, double tolera
   return grid;
 }
 
+// Sample times off the uniform grid by more than the tolerance but by less than half a step: a
+// video sampled at a rate that does not divide its own (the tracker takes, for each k/R, the
+// decoded frame nearest to it: 30 fps at 25 Hz is up to half a source frame, 16.7 ms, off; 60
+// and 120 fps likewise). Each coordinate's finite runs are interpolated onto the grid t0 + i dt
+// (fitted to the sample times by least squares) by a not-a-knot cubic spline through the samples at their own
+// times (2 or 3 samples: the line / parabola); a grid time outside a run stays missing. Rows keep
+// their frame numbers, each within half a step of its grid time; time_s becomes the grid.
+// Returns false (nothing done) when the times are within the tolerance already or a sample is
+// half a step off or more (UniformGrid then refuses them).
+bool ResampleOntoUniformGrid(const LandmarkTable& in, double tolerance, LandmarkTable* out, std::string* note) {
+  const std::size_t n = in.rows();
+  {
+    // UniformGrid's own grid (first to last sample): within its tolerance there is nothing to do.
+    const double t0 = in.time_s.front(), dt = (in.time_s.back() - t0) / static_cast<double>(n - 1);
+    double dev = 0.0;
+    for (std::size_t i = 0; i < n; ++i) dev = std::max(dev, std::abs(in.time_s[i] - (t0 + i * dt)));
+    if (!(dt > 0.0) || dev <= tolerance * dt) return false;
+  }
+  // The grid fitted to all the sample times (least squares t_i ~ t0 + i dt): the first and last
+  // samples are as jittered as the others.
+  double si = 0, st = 0, sii = 0, sit = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double x = static_cast<double>(i), t = in.time_s[i];
+    si += x, st += t, sii += x * x, sit += x * t;
+  }
+  const double dt = (n * sit - si * st) / (n * sii - si * si), t0 = (st - dt * si) / n;
+  double max_dev = 0.0;
+  for (std::size_t i = 0; i < n; ++i) max_dev = std::max(max_dev, std::abs(in.time_s[i] - (t0 + i * dt)));
+  if (!(dt > 0.0) || max_dev >= 0.5 * dt) return false;
+  for (std::size_t i = 1; i < n; ++i)
+    if (!(in.time_s[i] > in.time_s[i - 1])) return false;  // not increasing: UniformGrid says so
+  *out = in;
+  for (std::size_t i = 0; i < n; ++i) out->time_s[i] = t0 + static_cast<double>(i) * dt;
+  for (int l = 0; l < kNumLandmarks; ++l) {
+    for (std::vector<double>* col : {&out->x[l], &out->y[l]}) {
+      if (col->empty()) continue;
+      const std::vector<double> v = *col;  // the samples, at their own times in.time_s
+      std::fill(col->begin(), col->end(), kNaN);
+      std::size_t a = 0;
+      while (a < n) {
+        if (!std::isfinite(v[a])) {
+          ++a;
+          continue;
+        }
+        std::size_t b = a;  // the run a..b of finite samples
+        while (b + 1 < n && std::isfinite(v[b + 1])) ++b;
+        if (b > a) {
+          const CubicSpline sp(std::span<const double>(in.time_s.data() + a, b - a + 1),
+                               std::span<const double>(v.data() + a, b - a + 1), {SplineBoundary::kNotAKnot, 0.0, 0.0});
+          // A grid time is within half a step of its row's time: rows a-1 .. b+1 can fall in the run.
+          for (std::size_t i = a > 0 ? a - 1 : 0; i <= b + 1 && i < n; ++i) {
+            const double t = out->time_s[i];
+            if (t >= in.time_s[a] && t <= in.time_s[b]) (*col)[i] = sp.Value(t);
+          }
+        }
+        a = b + 1;
+      }
+    }
+  }
+  *note = Cat("resampled onto a uniform grid of ", dt * 1000.0, " ms: the sample times were up to ", max_dev * 1000.0,
+              " ms off it (a video whose frame rate the output rate does not divide: each sample is the frame nearest "
+              "to its time); each coordinate interpolated by a cubic spline through the samples at their own times");
+  return true;
+}
+
 // Walking direction (from the trochanter's mean x velocity, any landmark if none) and the input
 // mirrored into the walking frame.
 LandmarkTable ToWalkingFrame(const LandmarkTable& lab, const std::string& requested, std::string* direction) {
@@ -793,15 +858,19 @@ KinematicsResult ComputeKinematics(const LandmarkTable& input_m_lab, const Subje
   const std::size_t n = input_m_lab.rows();
   if (n < 8) throw InputError(Cat("kinematics: only ", n, " frames (need at least 8)"));
   KinematicsResult r;
-  r.frame = input_m_lab.frame;
-  r.time_s = input_m_lab.time_s;
+  LandmarkTable resampled;
+  const LandmarkTable& input =
+      ResampleOntoUniformGrid(input_m_lab, options.uniform_time_tolerance, &resampled, &r.time_grid_note) ? resampled
+                                                                                                       : input_m_lab;
+  r.frame = input.frame;
+  r.time_s = input.time_s;
   const std::vector<double> grid = UniformGrid(r.time_s, options.uniform_time_tolerance, &r.sample_rate_hz);
   r.double_pass_correction = options.filter.double_pass_correction;
   r.pad_mode = PadModeName(options.filter.pad);
   r.derivative_method = DerivativeMethodName(options.derivatives);
   r.spline_boundary = SplineBoundaryName(options.spline_boundary);
 
-  r.landmarks_m = ToWalkingFrame(input_m_lab, options.walking_direction, &r.walking_direction);
+  r.landmarks_m = ToWalkingFrame(input, options.walking_direction, &r.walking_direction);
   FilterLandmarks(options, &r);
   std::map<std::string, SegmentModel> segs = SegmentGeometry(subject, options, r.landmarks_m, &r);
 

@@ -213,6 +213,11 @@ struct KinematicsResult {
   // Per joint angle with frames beyond what the joint can reach (kinematics.cpp kJointRangeDeg:
   // hip -50..140, knee -30..160, ankle -70..40 deg): how many frames; each is also a warning.
   std::map<std::string, int> joint_angles_outside_range;
+  // How the time grid was made when the sample times were off a uniform grid by more than
+  // KinematicsOptions::uniform_time_tolerance but less than half a step (a video sampled at a rate
+  // that does not divide its own): "resampled onto a uniform grid ..."; empty otherwise. time_s
+  // is then the grid. kinematics.json "time_grid".
+  std::string time_grid_note;
   // Per segment: robust SD of the filtered markers' proximal-distal distance / its median.
   std::map<std::string, double> length_variation;
   // Segments computed, by name (BodyModel(model) is the immutable body model the dynamics walk).

@@ -186,6 +186,7 @@ void WriteKinematicsDir(const std::filesystem::path& dir, const KinematicsResult
   j["warnings"] = r.warnings;
   j["length_variation"] = r.length_variation;
   j["joint_angles_outside_range"] = r.joint_angles_outside_range;
+  if (!r.time_grid_note.empty()) j["time_grid"] = r.time_grid_note;
   nlohmann::json model = nlohmann::json::object();
   for (const std::string& s : segs) {
     const SegmentModel& m = r.model.at(s);
@@ -286,6 +287,7 @@ KinematicsResult ReadKinematicsDir(const std::filesystem::path& dir) {
     }
     if (j.contains("warnings")) r.warnings = j["warnings"].get<std::vector<std::string>>();
     if (j.contains("length_variation")) r.length_variation = j["length_variation"].get<std::map<std::string, double>>();
+    if (j.contains("time_grid")) r.time_grid_note = j["time_grid"].get<std::string>();
     if (j.contains("joint_angles_outside_range"))
       r.joint_angles_outside_range = j["joint_angles_outside_range"].get<std::map<std::string, int>>();
     for (const auto& m : need(j, "missing_segments", "")) {

@@ -245,6 +245,45 @@ TEST(Kinematics, MissingLandmarksAreReportedNotInvented) {
   EXPECT_NEAR(r.segments.at("foot").angle_rad[150], mo.foot.v(1.5), 1e-3);
 }
 
+// A 30 fps video tracked at 25 Hz: each sample is the decoded frame nearest to k/25 s, so the
+// times are up to half a source frame (16.7 ms) off a uniform grid. The kinematics resample each
+// coordinate onto the grid (cubic spline through the samples at their own times), say so, and the
+// segment angles then match the analytic motion at the grid times as closely as from samples
+// taken on the grid itself.
+TEST(Kinematics, NearestFrameSamplingOfA30FpsVideoIsResampledOntoAUniformGrid) {
+  const Motion mo;
+  auto table = [&](bool nearest_30fps) {
+    LandmarkTable t;
+    t.unit = "m";
+    for (int k = 0; k < 75; ++k) {  // 3 s at 25 Hz
+      const double time = nearest_30fps ? std::round(k / 25.0 * 30.0) / 30.0 : k / 25.0;
+      t.frame.push_back(nearest_30fps ? std::lround(k / 25.0 * 30.0) : k);
+      t.time_s.push_back(time);
+      const auto m = mo.At(time);
+      for (Landmark l : kAllLandmarks) {
+        t.x[LandmarkIndex(l)].push_back(m.at(std::string(LandmarkName(l))).p.x());
+        t.y[LandmarkIndex(l)].push_back(m.at(std::string(LandmarkName(l))).p.y());
+      }
+    }
+    return t;
+  };
+  KinematicsOptions o = Opt();
+  o.cutoff_hz = 8.0;
+  const KinematicsResult uniform = ComputeKinematics(table(false), Mass(70.0), o);
+  EXPECT_TRUE(uniform.time_grid_note.empty());
+  const KinematicsResult r = ComputeKinematics(table(true), Mass(70.0), o);
+  EXPECT_NE(r.time_grid_note.find("resampled onto a uniform grid"), std::string::npos) << r.time_grid_note;
+  EXPECT_NEAR(r.sample_rate_hz, 25.0, 0.05);
+  double worst_uniform = 0.0, worst = 0.0;
+  for (std::size_t i = 5; i + 5 < r.time_s.size(); ++i) {  // away from the ends' padding
+    EXPECT_NEAR(r.time_s[i] - r.time_s[i - 1], r.time_s[1] - r.time_s[0], 1e-9);
+    worst = std::max(worst, std::abs(r.segments.at("leg").angle_rad[i] - mo.leg.v(r.time_s[i])));
+    worst_uniform = std::max(worst_uniform, std::abs(uniform.segments.at("leg").angle_rad[i] - mo.leg.v(uniform.time_s[i])));
+  }
+  std::printf("leg angle worst error: %.5f rad resampled, %.5f rad sampled on the grid\n", worst, worst_uniform);
+  EXPECT_LT(worst, 1e-3);  // 1.2e-4 rad measured (3e-5 on the grid): spline interpolation error
+}
+
 // A joint angle is one series within half a turn of its median. Wrong foot markers (a tracker on
 // other blobs) can turn the foot's marker vector once round over a few frames; the segment angle,
 // unwrapped in time, then carries a whole turn into every later frame, and the joint angle of the
@@ -420,8 +459,11 @@ TEST(Kinematics, BadInputIsAnInputError) {
   px.unit = "px";
   EXPECT_THROW(ComputeKinematics(px, Mass(70.0), Opt()), InputError);
   LandmarkTable jitter = mo.Table();
-  jitter.time_s[10] += 0.004;  // 0.4 dt off the grid
+  jitter.time_s[10] += 0.006;  // 0.6 dt off the grid: not a nearest-frame sampling (< 0.5 dt) either
   EXPECT_THROW(ComputeKinematics(jitter, Mass(70.0), Opt()), InputError);
+  LandmarkTable jitter_less = mo.Table();
+  jitter_less.time_s[10] += 0.004;  // 0.4 dt: resampled onto the grid (refused before 22 Dec 2026)
+  EXPECT_FALSE(ComputeKinematics(jitter_less, Mass(70.0), Opt()).time_grid_note.empty());
   KinematicsOptions o = Opt();
   o.cutoff_hz = 60.0;  // above Nyquist (50 Hz)
   try {

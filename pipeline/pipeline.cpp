@@ -80,10 +80,24 @@ TruthComparison CompareWithTruth(const fs::path& truth_dir, const TrackResult& t
     const auto it = kin.joint_angles_rad.find(key);
     if (it == kin.joint_angles_rad.end()) return std::nan("");
     std::vector<double> e;
+    const std::vector<double>& tv = truth.Column(column);
     for (std::size_t i = 0; i < kin.frame.size(); ++i) {
       const auto r = angle_row.find(kin.frame[i]);
       if (r == angle_row.end()) continue;
-      e.push_back(it->second[i] * 180.0 / M_PI - truth.Column(column)[r->second]);
+      double truth_deg = tv[r->second];
+      if (!kin.time_grid_note.empty()) {
+        // Resampled onto a uniform grid (KinematicsResult::time_grid_note): the row's values are
+        // at its grid time, within half a step of its frame's; the truth is taken there, linearly
+        // between the truth's neighbouring frames.
+        const auto& tt = truth.time_s();
+        const std::size_t j = r->second;
+        const double t = kin.time_s[i];
+        const std::size_t k = t < tt[j] ? (j > 0 ? j - 1 : j) : (j + 1 < tt.size() ? j : j - 1);
+        if (k + 1 >= tt.size() || !(tt[k + 1] > tt[k]) || t < tt[k] || t > tt[k + 1]) continue;
+        const double a = (t - tt[k]) / (tt[k + 1] - tt[k]);
+        truth_deg = tv[k] + a * (tv[k + 1] - tv[k]);
+      }
+      e.push_back(it->second[i] * 180.0 / M_PI - truth_deg);
     }
     return Rms(e);
   };

@@ -18,6 +18,7 @@
 #include "core/landmark_table.h"
 #include "core/subject.h"
 #include "kinematics/pixel_input.h"
+#include "synth/synth.h"
 
 namespace sagitta {
 namespace {
@@ -79,6 +80,35 @@ TEST(Pipeline, SampleClipMatchesTruth) {
               t.landmark_rms_px, t.landmark_max_px, t.hip_rms_deg, t.knee_rms_deg, t.ankle_rms_deg);
   for (const auto& [name, e] : t.length_error_m) std::printf("  %s length error %.2f mm vs marker median\n", name.c_str(), 1000 * e);
   for (const auto& [name, e] : t.bone_length_error_m) std::printf("  %s length error %.2f mm vs bone\n", name.c_str(), 1000 * e);
+}
+
+// A 30 fps clip (most phones) run with the defaults, i.e. tracked at 25 Hz: each sample is the
+// frame nearest to k/25 s, up to 16.7 ms off a uniform grid. Before, the kinematics refused the
+// times (exit 3 from `sagitta run`); now they are resampled onto the grid, say so, and the angles
+// meet the sample clip's bar against the bones at the grid times.
+TEST(Pipeline, A30FpsClipWithTheDefaultsIsResampledAndMatchesTruth) {
+  const fs::path dir = fs::path(SAGITTA_BINARY_DIR) / "pipeline_30fps_test";
+  fs::remove_all(dir);
+  synth::SynthOptions so;
+  so.fps = 30;
+  so.Check();
+  synth::SynthesizeDataset(so, dir / "data");
+  PipelineOptions o = SynthDatasetOptions(dir / "data", dir / "run");
+  o.overlays = false;
+  o.exports = false;
+  o.truth_dir.clear();  // compared below (the report reads a truth only from the sample's layout)
+  const PipelineReport rep = RunPipeline(o);
+  EXPECT_NE(rep.kinematics.time_grid_note.find("resampled onto a uniform grid"), std::string::npos)
+      << rep.kinematics.time_grid_note;
+  EXPECT_NEAR(rep.kinematics.sample_rate_hz, 25.0, 0.1);
+  const TruthComparison t = CompareWithTruth(dir / "data", rep.track, rep.kinematics);
+  std::printf("30 fps at 25 Hz: angles RMS vs bones hip %.2f knee %.2f ankle %.2f deg; %s\n", t.hip_rms_deg,
+              t.knee_rms_deg, t.ankle_rms_deg, rep.kinematics.time_grid_note.c_str());
+  EXPECT_LE(t.hip_rms_deg, 1.0);
+  EXPECT_LE(t.knee_rms_deg, 1.0);
+  EXPECT_LE(t.ankle_rms_deg, 1.0);
+  ASSERT_TRUE(rep.dynamics.has_value());
+  EXPECT_TRUE(fs::exists(dir / "run" / "dynamics" / "joint_loads.csv"));
 }
 
 }  // namespace
