@@ -289,7 +289,7 @@ std::vector<double> UniformGrid(const std::vector<double>& time_s, double tolera
 // video sampled at a rate that does not divide its own (the tracker takes, for each k/R, the
 // decoded frame nearest to it: 30 fps at 25 Hz is up to half a source frame, 16.7 ms, off; 60
 // and 120 fps likewise). Each coordinate's finite runs are interpolated onto the grid t0 + i dt
-// (fitted to the sample times by least squares) by a not-a-knot cubic spline through the samples at their own
+// (t0 the first sample's time, dt fitted by least squares) by a not-a-knot cubic spline through the samples at their own
 // times (2 or 3 samples: the line / parabola); a grid time outside a run stays missing. Rows keep
 // their frame numbers, each within half a step of its grid time; time_s becomes the grid.
 // Returns false (nothing done) when the times are within the tolerance already or a sample is
@@ -303,14 +303,16 @@ bool ResampleOntoUniformGrid(const LandmarkTable& in, double tolerance, Landmark
     for (std::size_t i = 0; i < n; ++i) dev = std::max(dev, std::abs(in.time_s[i] - (t0 + i * dt)));
     if (!(dt > 0.0) || dev <= tolerance * dt) return false;
   }
-  // The grid fitted to all the sample times (least squares t_i ~ t0 + i dt): the first and last
-  // samples are as jittered as the others.
+  // The grid: from the first sample (the clip's first output frame, on the ideal grid k/R), with
+  // the step fitted to all the sample times (least-squares slope of t_i against i: the last
+  // sample is as jittered as the others). Not before the first sample, so not before the clip
+  // or its force record.
   double si = 0, st = 0, sii = 0, sit = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const double x = static_cast<double>(i), t = in.time_s[i];
     si += x, st += t, sii += x * x, sit += x * t;
   }
-  const double dt = (n * sit - si * st) / (n * sii - si * si), t0 = (st - dt * si) / n;
+  const double dt = (n * sit - si * st) / (n * sii - si * si), t0 = in.time_s.front();
   double max_dev = 0.0;
   for (std::size_t i = 0; i < n; ++i) max_dev = std::max(max_dev, std::abs(in.time_s[i] - (t0 + i * dt)));
   if (!(dt > 0.0) || max_dev >= 0.5 * dt) return false;
