@@ -1,5 +1,8 @@
 #include "core/time_series.h"
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
 #include <utility>
 
 #include "core/error.h"
@@ -61,6 +64,19 @@ std::vector<std::string> TimeSeries::ColumnNames() const {
   names.reserve(cols_.size());
   for (const Col& c : cols_) names.push_back(c.name);
   return names;
+}
+
+double InterpolateLinear(const std::vector<double>& t, const std::vector<double>& v, double x) {
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  if (t.empty() || x < t.front() || x > t.back()) return kNaN;
+  const auto it = std::lower_bound(t.begin(), t.end(), x);
+  const std::size_t i = static_cast<std::size_t>(it - t.begin());
+  if (i < t.size() && t[i] == x) return v[i];
+  if (i == 0) return kNaN;
+  const double a = v[i - 1], b = v[i];
+  if (!std::isfinite(a) || !std::isfinite(b)) return kNaN;
+  const double w = (x - t[i - 1]) / (t[i] - t[i - 1]);
+  return a + w * (b - a);
 }
 
 }  // namespace sagitta

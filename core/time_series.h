@@ -50,4 +50,8 @@ class TimeSeries {
   std::vector<Col> cols_;
 };
 
+// v at x, linearly between the samples (t_i, v_i) around it (t increasing): v_i where x = t_i;
+// NaN outside [t_0, t_last] or where a neighbour is NaN.
+double InterpolateLinear(const std::vector<double>& t, const std::vector<double>& v, double x);
+
 }  // namespace sagitta

@@ -266,17 +266,22 @@ namespace {
 
 // ---- Steps of ComputeKinematics, in order.
 
+// The largest offset |t_i - (t0 + i dt)| of the sample times from the grid t0 + i dt.
+double MaxOffGrid(const std::vector<double>& time_s, double t0, double dt) {
+  double max_dev = 0.0;
+  for (std::size_t i = 0; i < time_s.size(); ++i)
+    max_dev = std::max(max_dev, std::abs(time_s[i] - (t0 + static_cast<double>(i) * dt)));
+  return max_dev;
+}
+
 // The uniform time grid (within tolerance) used for filtering and derivatives; sets the rate.
 std::vector<double> UniformGrid(const std::vector<double>& time_s, double tolerance, double* sample_rate_hz) {
   const std::size_t n = time_s.size();
   const double t0 = time_s.front();
   const double dt = (time_s.back() - t0) / static_cast<double>(n - 1);
   std::vector<double> grid(n);
-  double max_dev = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    grid[i] = t0 + static_cast<double>(i) * dt;
-    max_dev = std::max(max_dev, std::abs(time_s[i] - grid[i]));
-  }
+  for (std::size_t i = 0; i < n; ++i) grid[i] = t0 + static_cast<double>(i) * dt;
+  const double max_dev = MaxOffGrid(time_s, t0, dt);
   if (max_dev > tolerance * dt) {
     throw InputError(Cat("kinematics: time_s is not uniformly sampled (a sample is ", max_dev,
                          " s off the uniform grid of dt = ", dt, " s; tolerance ", tolerance, " dt)"));
@@ -299,9 +304,7 @@ bool ResampleOntoUniformGrid(const LandmarkTable& in, double tolerance, Landmark
   {
     // UniformGrid's own grid (first to last sample): within its tolerance there is nothing to do.
     const double t0 = in.time_s.front(), dt = (in.time_s.back() - t0) / static_cast<double>(n - 1);
-    double dev = 0.0;
-    for (std::size_t i = 0; i < n; ++i) dev = std::max(dev, std::abs(in.time_s[i] - (t0 + i * dt)));
-    if (!(dt > 0.0) || dev <= tolerance * dt) return false;
+    if (!(dt > 0.0) || MaxOffGrid(in.time_s, t0, dt) <= tolerance * dt) return false;
   }
   // The grid: from the first sample (the clip's first output frame, on the ideal grid k/R), with
   // the step fitted to all the sample times (least-squares slope of t_i against i: the last
@@ -313,8 +316,7 @@ bool ResampleOntoUniformGrid(const LandmarkTable& in, double tolerance, Landmark
     si += x, st += t, sii += x * x, sit += x * t;
   }
   const double dt = (n * sit - si * st) / (n * sii - si * si), t0 = in.time_s.front();
-  double max_dev = 0.0;
-  for (std::size_t i = 0; i < n; ++i) max_dev = std::max(max_dev, std::abs(in.time_s[i] - (t0 + i * dt)));
+  const double max_dev = MaxOffGrid(in.time_s, t0, dt);
   if (!(dt > 0.0) || max_dev >= 0.5 * dt) return false;
   for (std::size_t i = 1; i < n; ++i)
     if (!(in.time_s[i] > in.time_s[i - 1])) return false;  // not increasing: UniformGrid says so
@@ -325,24 +327,16 @@ bool ResampleOntoUniformGrid(const LandmarkTable& in, double tolerance, Landmark
       if (col->empty()) continue;
       const std::vector<double> v = *col;  // the samples, at their own times in.time_s
       std::fill(col->begin(), col->end(), kNaN);
-      std::size_t a = 0;
-      while (a < n) {
-        if (!std::isfinite(v[a])) {
-          ++a;
-          continue;
+      for (const IndexRange& run : FiniteRuns(v)) {
+        if (run.size() < 2) continue;  // a lone sample: no spline through it
+        const std::size_t a = run.begin, b = run.end - 1;
+        const CubicSpline sp(std::span<const double>(in.time_s).subspan(a, run.size()),
+                             std::span<const double>(v).subspan(a, run.size()), {SplineBoundary::kNotAKnot, 0.0, 0.0});
+        // A grid time is within half a step of its row's time: rows a-1 .. b+1 can fall in the run.
+        for (std::size_t i = a > 0 ? a - 1 : 0; i <= b + 1 && i < n; ++i) {
+          const double t = out->time_s[i];
+          if (t >= in.time_s[a] && t <= in.time_s[b]) (*col)[i] = sp.Value(t);
         }
-        std::size_t b = a;  // the run a..b of finite samples
-        while (b + 1 < n && std::isfinite(v[b + 1])) ++b;
-        if (b > a) {
-          const CubicSpline sp(std::span<const double>(in.time_s.data() + a, b - a + 1),
-                               std::span<const double>(v.data() + a, b - a + 1), {SplineBoundary::kNotAKnot, 0.0, 0.0});
-          // A grid time is within half a step of its row's time: rows a-1 .. b+1 can fall in the run.
-          for (std::size_t i = a > 0 ? a - 1 : 0; i <= b + 1 && i < n; ++i) {
-            const double t = out->time_s[i];
-            if (t >= in.time_s[a] && t <= in.time_s[b]) (*col)[i] = sp.Value(t);
-          }
-        }
-        a = b + 1;
       }
     }
   }

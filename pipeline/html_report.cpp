@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "core/io.h"
 #include "core/landmarks.h"
+#include "core/time_series.h"
 #include "pipeline/pipeline.h"
 
 namespace sagitta {
@@ -28,18 +29,6 @@ void HtmlReportOptions::Check() const {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-double Interp(const std::vector<double>& t, const std::vector<double>& v, double x) {
-  if (t.empty() || x < t.front() || x > t.back()) return kNaN;
-  const auto it = std::lower_bound(t.begin(), t.end(), x);
-  std::size_t i = static_cast<std::size_t>(it - t.begin());
-  if (i < t.size() && t[i] == x) return v[i];
-  if (i == 0) return kNaN;
-  const double a = v[i - 1], b = v[i];
-  if (!std::isfinite(a) || !std::isfinite(b)) return kNaN;
-  const double w = (x - t[i - 1]) / (t[i] - t[i - 1]);
-  return a + w * (b - a);
-}
 
 std::string Esc(const std::string& s) {
   std::string o;
@@ -168,8 +157,8 @@ std::optional<RefCurve> SchwartzCurve(const fs::path& file, const std::string& v
   RefCurve c;
   c.label = label;
   for (int i = 0; i <= 100; ++i) {
-    c.mean.push_back(Interp(pct, mean, i));
-    c.sd.push_back(Interp(pct, sd, i));
+    c.mean.push_back(InterpolateLinear(pct, mean, i));
+    c.sd.push_back(InterpolateLinear(pct, sd, i));
   }
   return c;
 }
@@ -382,7 +371,7 @@ std::vector<double> NormaliseToCycle(const std::vector<double>& time_s, const st
   if (points < 2 || !(end_s > start_s)) return out;
   for (int i = 0; i < points; ++i) {
     const double t = start_s + (end_s - start_s) * i / (points - 1);
-    out[static_cast<std::size_t>(i)] = Interp(time_s, values, t);
+    out[static_cast<std::size_t>(i)] = InterpolateLinear(time_s, values, t);
   }
   return out;
 }
@@ -404,8 +393,8 @@ GaitParameters ComputeGaitParameters(const KinematicsResult& kin) {
     if (!(T > 0)) continue;
     strides.push_back(T);
     if (heel) {
-      const double a = Interp(lm.time_s, lm.x[LandmarkIndex(Landmark::kHeel)], c.start_s);
-      const double b = Interp(lm.time_s, lm.x[LandmarkIndex(Landmark::kHeel)], c.end_s);
+      const double a = InterpolateLinear(lm.time_s, lm.x[LandmarkIndex(Landmark::kHeel)], c.start_s);
+      const double b = InterpolateLinear(lm.time_s, lm.x[LandmarkIndex(Landmark::kHeel)], c.end_s);
       if (std::isfinite(a) && std::isfinite(b)) lengths.push_back(b - a);
     }
     for (const GaitEvent& e : toe_offs) {

@@ -10,6 +10,7 @@
 #include "core/output_dir.h"
 #include "core/landmark_table.h"
 #include "core/subject.h"
+#include "core/time_series.h"
 #include "dynamics/input_checks.h"
 #include "kinematics/input_checks.h"
 #include "kinematics/pixel_input.h"
@@ -84,19 +85,11 @@ TruthComparison CompareWithTruth(const fs::path& truth_dir, const TrackResult& t
     for (std::size_t i = 0; i < kin.frame.size(); ++i) {
       const auto r = angle_row.find(kin.frame[i]);
       if (r == angle_row.end()) continue;
-      double truth_deg = tv[r->second];
-      if (!kin.time_grid_note.empty()) {
-        // Resampled onto a uniform grid (KinematicsResult::time_grid_note): the row's values are
-        // at its grid time, within half a step of its frame's; the truth is taken there, linearly
-        // between the truth's neighbouring frames.
-        const auto& tt = truth.time_s();
-        const std::size_t j = r->second;
-        const double t = kin.time_s[i];
-        const std::size_t k = t < tt[j] ? (j > 0 ? j - 1 : j) : (j + 1 < tt.size() ? j : j - 1);
-        if (k + 1 >= tt.size() || !(tt[k + 1] > tt[k]) || t < tt[k] || t > tt[k + 1]) continue;
-        const double a = (t - tt[k]) / (tt[k + 1] - tt[k]);
-        truth_deg = tv[k] + a * (tv[k + 1] - tv[k]);
-      }
+      // Resampled onto a uniform grid (KinematicsResult::time_grid_note): the row's values are at
+      // its grid time, within half a step of its frame's; the truth is taken there, linearly
+      // between the truth's samples.
+      const double truth_deg =
+          kin.time_grid_note.empty() ? tv[r->second] : InterpolateLinear(truth.time_s(), tv, kin.time_s[i]);
       e.push_back(it->second[i] * 180.0 / M_PI - truth_deg);
     }
     return Rms(e);
