@@ -98,11 +98,8 @@ std::vector<Points> TrackAgain(const std::vector<FrameDetections>& frames, const
   for (int i = 0; i < kNumLandmarks; ++i)
     if (set[i]) second[kb][i] = TrackedPoint{l.start[i].center, MarkerStatus::kTracked, 1.0};
   for (int dir : {-1, 1}) {
-    std::array<cv::Point2d, kNumLandmarks> v = sv.landmarks;
-    for (cv::Point2d& q : v) q *= dir;
-    std::vector<cv::Point2d> ev = sv.extras;
-    for (cv::Point2d& q : ev) q *= dir;
-    LegTracker leg(opt, l.start, dir * frames[kb].time_s, v, statics, min_level, extras, ev);
+    const StartVelocities v = dir < 0 ? sv.TimeReversed() : sv;
+    LegTracker leg(opt, l.start, dir * frames[kb].time_s, v.landmarks, statics, min_level, extras, v.extras);
     for (long long k = static_cast<long long>(kb) + dir; k >= 0 && k < static_cast<long long>(frames.size());
          k += dir) {
       leg.Predict(dir * frames[k].time_s, image);

@@ -56,6 +56,13 @@ std::vector<Blob> ExtraMarkersAt(const std::vector<Blob>& blobs, const std::arra
 struct StartVelocities {
   std::array<cv::Point2d, kNumLandmarks> landmarks{};  // zero for landmarks not in the set
   std::vector<cv::Point2d> extras;                     // one per extra marker
+  // The same motion with time negated (a LegTracker run backwards): every velocity reversed.
+  StartVelocities TimeReversed() const {
+    StartVelocities r = *this;
+    for (cv::Point2d& v : r.landmarks) v = -v;
+    for (cv::Point2d& v : r.extras) v = -v;
+    return r;
+  }
 };
 StartVelocities VelocitiesToNeighbour(const std::array<Blob, kNumLandmarks>& start, const LandmarkSet& set,
                                       const std::vector<Blob>& extras, double t, const std::vector<Blob>* nb,

@@ -682,17 +682,12 @@ void ClipTracking::StartPass(size_t c, const std::array<Blob, kNumLandmarks>& st
   const bool has_nb = nb >= 0 && nb != label_k;
   const StartVelocities sv = VelocitiesToNeighbour(start, set_, extras, buf[label_k].time_s,
                                                    has_nb ? &buf[nb].blobs : nullptr, has_nb ? buf[nb].time_s : 0.0);
-  const std::array<cv::Point2d, kNumLandmarks>& vel = sv.landmarks;
-  const std::vector<cv::Point2d>& extra_vel = sv.extras;
   pass_frames_.assign(buf.begin(), buf.end());
   pass_min_level_ = min_level;
   std::vector<TrackedFrame> before;
   {
-    std::array<cv::Point2d, kNumLandmarks> vneg;
-    for (int i = 0; i < kNumLandmarks; ++i) vneg[i] = -vel[i];
-    std::vector<cv::Point2d> extra_vneg;
-    for (const cv::Point2d& v : extra_vel) extra_vneg.push_back(-v);
-    LegTracker back(opt_, start, -buf[label_k].time_s, vneg, statics_, min_level, extras, extra_vneg);
+    const StartVelocities rev = sv.TimeReversed();
+    LegTracker back(opt_, start, -buf[label_k].time_s, rev.landmarks, statics_, min_level, extras, rev.extras);
     for (int k = label_k - 1; k >= 0; --k) {
       back.Predict(-buf[k].time_s, image_);
       TrackedFrame tf = TrackedFrameOf(pass_, buf[k], back.Update(buf[k].blobs));
@@ -714,7 +709,8 @@ void ClipTracking::StartPass(size_t c, const std::array<Blob, kNumLandmarks>& st
   }
   tf.flags.push_back(from_user ? "labelled_by_user" : "labelled");
   res_.frames.push_back(std::move(tf));
-  leg_ = std::make_unique<LegTracker>(opt_, start, buf[label_k].time_s, vel, statics_, min_level, extras, extra_vel);
+  leg_ = std::make_unique<LegTracker>(opt_, start, buf[label_k].time_s, sv.landmarks, statics_, min_level, extras,
+                                      sv.extras);
   res_.passes.back().unlabelled_markers = leg_->unlabelled_followed();
   if (pass_ == 0) res_.segment_length_px = leg_->reference_lengths();
   for (size_t k = label_k + 1; k < buf.size(); ++k) {
