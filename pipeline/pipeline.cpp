@@ -67,6 +67,7 @@ double Rms(const std::vector<double>& e) {
 TruthComparison CompareWithTruth(const fs::path& truth_dir, const TrackResult& track,
                                  const KinematicsResult& kin) {
   TruthComparison c;
+  c.truth_dir = truth_dir;
   CsvReadOptions framed;
   framed.require_frame = true;
   // Marker positions: the one tracker-scoring helper (tracker/track_score.h).

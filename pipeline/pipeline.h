@@ -61,6 +61,7 @@ struct PipelineOptions {
 // skeleton, truth_bone_*.csv, whose skin markers, truth_px / truth_m / truth_angles.csv, carry a
 // few mm of soft-tissue artefact).
 struct TruthComparison {
+  std::filesystem::path truth_dir;  // the synth dataset compared with (truth_*.csv)
   double landmark_rms_px = 0.0;   // visible, tracked marker-frames vs truth_px (skin markers)
   double landmark_max_px = 0.0;
   long long tracked_hidden = 0;   // marker-frames reported tracked while hidden (must be 0)

@@ -96,12 +96,15 @@ TEST(Pipeline, A30FpsClipWithTheDefaultsIsResampledAndMatchesTruth) {
   PipelineOptions o = SynthDatasetOptions(dir / "data", dir / "run");
   o.overlays = false;
   o.exports = false;
-  o.truth_dir.clear();  // compared below (the report reads a truth only from the sample's layout)
+  // The truth is compared by the run itself, from the dataset's own directory (not the sample's
+  // OUT/sample_data layout: before, the report looked for it only there and threw).
   const PipelineReport rep = RunPipeline(o);
+  ASSERT_TRUE(rep.truth.has_value());
+  EXPECT_EQ(rep.truth->truth_dir, dir / "data");
   EXPECT_NE(rep.kinematics.time_grid_note.find("resampled onto a uniform grid"), std::string::npos)
       << rep.kinematics.time_grid_note;
   EXPECT_NEAR(rep.kinematics.sample_rate_hz, 25.0, 0.1);
-  const TruthComparison t = CompareWithTruth(dir / "data", rep.track, rep.kinematics);
+  const TruthComparison& t = *rep.truth;
   std::printf("30 fps at 25 Hz: angles RMS vs bones hip %.2f knee %.2f ankle %.2f deg; %s\n", t.hip_rms_deg,
               t.knee_rms_deg, t.ankle_rms_deg, rep.kinematics.time_grid_note.c_str());
   EXPECT_LE(t.hip_rms_deg, 1.0);

@@ -43,8 +43,8 @@ fs::path WriteReport(const fs::path& out, const PipelineReport& rep) {
     CsvReadOptions framed;
     framed.require_frame = true;
     // The bone truth when the dataset has it (the rigid skeleton the markers ride on).
-    const fs::path bone = out / "sample_data" / "truth_bone_angles.csv";
-    truth_angles = ReadTimeSeriesCsv(fs::exists(bone) ? bone : out / "sample_data" / "truth_angles.csv", framed);
+    const fs::path bone = rep.truth->truth_dir / "truth_bone_angles.csv";
+    truth_angles = ReadTimeSeriesCsv(fs::exists(bone) ? bone : rep.truth->truth_dir / "truth_angles.csv", framed);
   }
   const std::pair<const char*, const char*> joints[] = {
       {"hip_flexion", "hip flexion (deg)"},
