@@ -24,6 +24,7 @@
 #include <benchmark/benchmark.h>
 #include <opencv2/imgproc.hpp>
 
+#include "core/process_memory.h"
 #include "tracker/blob_detector.h"
 #include "tracker/occluded_disc.h"
 #include "tracker/test_clip.h"
@@ -217,4 +218,12 @@ void WholeFrameDetect(benchmark::State& state) {
 }
 BENCHMARK(WholeFrameDetect)->Args({720, 20, 0})->Args({720, 20, 1})->Args({1080, 20, 0})->Unit(benchmark::kMillisecond);
 
-BENCHMARK_MAIN();
+// The CLI's process settings (cli/main.cpp), so the bench measures what `sagitta track` does.
+int main(int argc, char** argv) {
+  sagitta::KeepFrameBuffersAllocated();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

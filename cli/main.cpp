@@ -8,9 +8,11 @@
 
 #include "cli/commands.h"
 #include "core/error.h"
+#include "core/process_memory.h"
 
 int main(int argc, char** argv) {
   using namespace sagitta;
+  KeepFrameBuffersAllocated();  // page faults on every frame's buffers otherwise (core/process_memory.h)
   CLI::App app{"sagitta: side-view (sagittal) gait video -> joint kinematics and joint loads.\n"
                "Exit codes: 0 ok, 1 internal error (a bug), 2 usage error, 3 bad input, "
                "4 processing failed.",
