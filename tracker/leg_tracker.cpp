@@ -80,6 +80,13 @@ double Dist(const cv::Point2d& a, const cv::Point2d& b) { return std::hypot(a.x 
 
 }  // namespace
 
+int FootTriangleSense(const cv::Point2d& malleolus, const cv::Point2d& heel, const cv::Point2d& metatarsal) {
+  const cv::Point2d a = heel - malleolus, b = metatarsal - malleolus;
+  const double cross = a.x * b.y - a.y * b.x, norms = std::hypot(a.x, a.y) * std::hypot(b.x, b.y);
+  if (!(norms > 0) || std::abs(cross) < kFootTriangleMinSine * norms) return 0;
+  return cross > 0 ? 1 : -1;
+}
+
 LegTracker::LegTracker(const TrackOptions& opt, const std::array<Blob, kNumLandmarks>& start,
                        double t, const std::array<cv::Point2d, kNumLandmarks>& velocity,
                        const std::vector<cv::Point2d>& statics, double min_level,
@@ -87,6 +94,10 @@ LegTracker::LegTracker(const TrackOptions& opt, const std::array<Blob, kNumLandm
     : opt_(opt), set_(opt.landmarks), statics_(statics), min_level_(min_level), t_(t) {
   for (size_t s = 0; s < kSegments.size(); ++s)
     ref_len_[s] = SegmentPresent(s) ? Dist(start[kSegments[s][0]].center, start[kSegments[s][1]].center) : 0.0;
+  constexpr int kMal = LandmarkIndex(Landmark::kMalleolus), kHeel = LandmarkIndex(Landmark::kHeel),
+                kMet = LandmarkIndex(Landmark::kMetatarsal);
+  if (set_[kMal] && set_[kHeel] && set_[kMet])
+    foot_sense_ = FootTriangleSense(start[kMal].center, start[kHeel].center, start[kMet].center);
   // Thigh + leg; one of them twice when the other is not on the body (a labellable subset has
   // at least one: LandmarkSetProblem).
   const double leg_px = SegmentPresent(1) && SegmentPresent(2) ? ref_len_[1] + ref_len_[2]
@@ -254,6 +265,19 @@ int LegTracker::WorstBodyModelViolation(const std::vector<const Blob*>& cand,
       const int w = d2[i * m + assign[i]] > d2[(i + 1) * m + assign[i + 1]] ? i : i + 1;
       if (worst_i < 0) worst_i = w;
     }
+  }
+  // The foot triangle keeps its sense (FootTriangleSense): a reversed one has two of its markers
+  // exchanged; the one of the three farthest from its prediction gives up its blob. (This can end
+  // in a rotation of all three, which keeps the sense: sweep scene 104; losing all three instead
+  // was worse on the sweep, docs/tracker_sweep.md.)
+  constexpr int kMal = LandmarkIndex(Landmark::kMalleolus), kHeel = LandmarkIndex(Landmark::kHeel),
+                kMet = LandmarkIndex(Landmark::kMetatarsal);
+  if (worst_i < 0 && foot_sense_ != 0 && assign[kMal] >= 0 && assign[kHeel] >= 0 && assign[kMet] >= 0 &&
+      FootTriangleSense(cand[assign[kMal]]->center, cand[assign[kHeel]]->center, cand[assign[kMet]]->center) ==
+          -foot_sense_) {
+    worst_i = kMal;
+    for (int i : {kHeel, kMet})
+      if (d2[i * m + assign[i]] > d2[worst_i * m + assign[worst_i]]) worst_i = i;
   }
   return worst_i;
 }
@@ -534,6 +558,7 @@ void LegTracker::FollowLengths(const StepResult& out) {
 }
 
 StepResult LegTracker::Update(const std::vector<Blob>& all_candidates) {
+  SAGITTA_CHECK(image_.area() > 0, "LegTracker::Update before Predict (no image size)");
   const std::vector<const Blob*> cand = Candidates(all_candidates);
   const int n = kNumLandmarks, m = static_cast<int>(cand.size());
   const int rows = n + static_cast<int>(decoys_.size());

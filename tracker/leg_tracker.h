@@ -68,6 +68,14 @@ StartVelocities VelocitiesToNeighbour(const std::array<Blob, kNumLandmarks>& sta
                                       const std::vector<Blob>& extras, double t, const std::vector<Blob>* nb,
                                       double nb_t);
 
+// The sense of the foot triangle malleolus -> heel -> metatarsal: +1 or -1 (the sign of its
+// signed area in the image), 0 when it is too flat to tell (the sine of its angle at the
+// malleolus below kFootTriangleMinSine). The three markers ride one rigid body seen from the
+// side, so the sense is the same in every frame of a pass, and exchanging any two of them
+// reverses it.
+inline constexpr double kFootTriangleMinSine = 0.26;  // 15 deg
+int FootTriangleSense(const cv::Point2d& malleolus, const cv::Point2d& heel, const cv::Point2d& metatarsal);
+
 // Tracks the labelled markers (the six, or the subset in TrackOptions::landmarks: absent
 // landmarks are never searched, assigned or reported, and body-model checks apply to the
 // segments with both ends present) through a sequence of candidate sets (time increasing; the
@@ -152,6 +160,7 @@ class LegTracker {
   std::vector<Decoy> decoys_;
   std::array<cv::Point2d, kNumLandmarks> pred_;
   std::array<double, 6> ref_len_{};
+  int foot_sense_ = 0;  // FootTriangleSense at labelling (0: not known, not checked)
   std::array<double, kNumLandmarks> ref_area_{}, ref_contrast_{}, ref_edge_{}, streak_len_{};
   std::array<int, kNumLandmarks> lost_run_{};
   std::array<double, kNumLandmarks> last_seen_t_{};
