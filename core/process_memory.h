@@ -11,8 +11,8 @@ namespace sagitta {
 // on this machine's virtual CPUs, 25 % of a whole `sagitta track` run (docs/tracker.md, "Measured
 // figures"). This keeps freed blocks up to kMaxFrameBlockBytes in the heap and trims the heap
 // only when more than kTrimThresholdBytes are free at its top: the memory a run holds stays
-// bounded by its own peak. Returns false where the allocator has no such settings (not glibc),
-// where it changes nothing.
+// bounded by its own peak. Returns false where the allocator has no such settings (not glibc;
+// AddressSanitizer's allocator, whose mallopt is a no-op), where it changes nothing.
 inline constexpr int kMaxFrameBlockBytes = 32 << 20;   // a 4K BGR frame is 24.9 MB
 inline constexpr int kTrimThresholdBytes = 256 << 20;
 bool KeepFrameBuffersAllocated();
