@@ -13,10 +13,8 @@
 namespace sagitta {
 namespace {
 
-constexpr int kS = 0, kM = 3;
-// The foot triangle's markers (FootTriangleSense).
-constexpr int kMal = LandmarkIndex(Landmark::kMalleolus), kHeel = LandmarkIndex(Landmark::kHeel),
-              kMet = LandmarkIndex(Landmark::kMetatarsal);
+// Landmark indices, as in acquisition.cpp and tracker.cpp (shoulder, malleolus, heel, metatarsal).
+constexpr int kS = 0, kM = 3, kH = 4, kMT = 5;
 // Process-noise scale per landmark: the trunk markers accelerate far less than the foot.
 constexpr std::array<double, kNumLandmarks> kAccelScale = {0.3, 0.3, 0.6, 1.0, 1.0, 1.0};
 constexpr double kLegLengthM = 0.85;  // trochanter -> condyle -> malleolus of an adult, m
@@ -97,8 +95,8 @@ LegTracker::LegTracker(const TrackOptions& opt, const std::array<Blob, kNumLandm
     : opt_(opt), set_(opt.landmarks), statics_(statics), min_level_(min_level), t_(t) {
   for (size_t s = 0; s < kSegments.size(); ++s)
     ref_len_[s] = SegmentPresent(s) ? Dist(start[kSegments[s][0]].center, start[kSegments[s][1]].center) : 0.0;
-  if (set_[kMal] && set_[kHeel] && set_[kMet])
-    foot_sense_ = FootTriangleSense(start[kMal].center, start[kHeel].center, start[kMet].center);
+  if (set_[kM] && set_[kH] && set_[kMT])
+    foot_sense_ = FootTriangleSense(start[kM].center, start[kH].center, start[kMT].center);
   // Thigh + leg; one of them twice when the other is not on the body (a labellable subset has
   // at least one: LandmarkSetProblem).
   const double leg_px = SegmentPresent(1) && SegmentPresent(2) ? ref_len_[1] + ref_len_[2]
@@ -271,11 +269,11 @@ int LegTracker::WorstBodyModelViolation(const std::vector<const Blob*>& cand,
   // exchanged; the one of the three farthest from its prediction gives up its blob. (This can end
   // in a rotation of all three, which keeps the sense: sweep scene 104; losing all three instead
   // was worse on the sweep, docs/tracker_sweep.md.)
-  if (worst_i < 0 && foot_sense_ != 0 && assign[kMal] >= 0 && assign[kHeel] >= 0 && assign[kMet] >= 0 &&
-      FootTriangleSense(cand[assign[kMal]]->center, cand[assign[kHeel]]->center, cand[assign[kMet]]->center) ==
+  if (worst_i < 0 && foot_sense_ != 0 && assign[kM] >= 0 && assign[kH] >= 0 && assign[kMT] >= 0 &&
+      FootTriangleSense(cand[assign[kM]]->center, cand[assign[kH]]->center, cand[assign[kMT]]->center) ==
           -foot_sense_) {
-    worst_i = kMal;
-    for (int i : {kHeel, kMet})
+    worst_i = kM;
+    for (int i : {kH, kMT})
       if (d2[i * m + assign[i]] > d2[worst_i * m + assign[worst_i]]) worst_i = i;
   }
   return worst_i;
