@@ -2,11 +2,11 @@
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio video)
 sagitta_add_library(tracker
   SOURCES video_frames.cpp camera_motion.cpp change_gate.cpp blob_detector.cpp occluded_disc.cpp hungarian.cpp marker_filter.cpp acquisition.cpp confidence.cpp
-          leg_tracker.cpp both_ways.cpp tracker.cpp track_output.cpp
+          leg_tracker.cpp both_ways.cpp trunk_swing.cpp tracker.cpp track_output.cpp
   DEPS sagitta_core opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio opencv_video Ceres::ceres)
 
 sagitta_add_test(tracker unit
-  SOURCES acquisition_test.cpp both_ways_test.cpp leg_tracker_test.cpp confidence_test.cpp blob_detector_test.cpp camera_motion_test.cpp change_gate_test.cpp occluded_disc_test.cpp hungarian_test.cpp marker_filter_test.cpp video_frames_test.cpp
+  SOURCES acquisition_test.cpp both_ways_test.cpp trunk_swing_test.cpp leg_tracker_test.cpp confidence_test.cpp blob_detector_test.cpp camera_motion_test.cpp change_gate_test.cpp occluded_disc_test.cpp hungarian_test.cpp marker_filter_test.cpp video_frames_test.cpp
           tracker_test.cpp
   DEPS sagitta_tracker)
 # The issue's numbers on the synth clips: one executable per fixture (the helper takes one).

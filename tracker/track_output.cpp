@@ -272,7 +272,12 @@ void WriteTrackOutputs(const std::filesystem::path& dir, const TrackResult& res,
                       {"walking_direction_evidence", p.direction_evidence},
                       {"labels", p.labels_from_user ? "user" : "automatic"},
                       {"unlabelled_markers", p.unlabelled_markers},
-                      {"both_ways", both}});
+                      {"both_ways", both},
+                      {"trunk_swing", {{"judged", p.trunk_swing.judged},
+                                       {"frames", p.trunk_swing.samples},
+                                       {"span_s", p.trunk_swing.span_s},
+                                       {"swing_deg", p.trunk_swing.trunk_swing_deg},
+                                       {"implausible", p.trunk_swing.implausible}}}});
   }
   j["passes"] = passes;
   j["options"] = {{"rate", opt.sampling.native ? std::string("native") : Cat(opt.sampling.rate_hz)},

@@ -12,6 +12,7 @@
 #include "core/landmark_table.h"
 #include "tracker/acquisition.h"
 #include "tracker/both_ways.h"
+#include "tracker/trunk_swing.h"
 #include "tracker/change_gate.h"
 #include "tracker/confidence.h"
 #include "tracker/leg_tracker.h"
@@ -427,6 +428,14 @@ void Judge(TrackResult* res) {
                                       bw.compared, " marker-frames disagree by more than ",
                                       BothWaysOptions{}.max_disagreement_px, " px (", which,
                                       "): not tracked there"));
+  }
+  for (size_t p = 0; p < res->passes.size(); ++p) {
+    const TrunkSwingCheck& ts = res->passes[p].trunk_swing;
+    if (!ts.implausible) continue;
+    worsen(TrackVerdict::kFailed,
+           Cat("pass ", p + 1, ": the line labelled trunk (shoulder to trochanter) swings ",
+               std::lround(ts.trunk_swing_deg), " deg over ", ts.samples, " frames (a walking trunk line stays within ~20 deg, "
+               "a thigh swings 35-50): the upper chain's labels are shifted along the body, and its markers are not tracked in this pass"));
   }
   // As many moving marker-like blobs as landmarks (or more) in frames no pass covers, for longer than the bar: the
   // subject was probably in view but not labelled there (acquisition late or a pass missed).
@@ -951,6 +960,10 @@ void ClipTracking::ThrowNotLabelled() const {
 }
 
 void ClipTracking::Summarise() {
+  // A trunk line that swings like a thigh (tracker/trunk_swing.h): the pass's upper chain is
+  // labelled shifted, and its markers are not `tracked`.
+  for (size_t p = 0; p < res_.passes.size(); ++p)
+    res_.passes[p].trunk_swing = RejectImplausibleChain(&res_.frames, static_cast<int>(p), set_);
   // A pass runs from its first to its last tracked frame; the lost frames around it (the
   // subject leaving, pass_end_s) have no subject.
   for (size_t p = 0; p < res_.passes.size(); ++p) {

@@ -170,6 +170,17 @@ struct BothWaysCheck {
   long long DisagreedTotal() const;
 };
 
+// The trunk line's swing over a pass (tracker/trunk_swing.h): a "trunk" (shoulder to
+// trochanter) that swings like a thigh is a labelling shifted along the chain; the pass's
+// upper-chain markers are then not `tracked`.
+struct TrunkSwingCheck {
+  bool judged = false;
+  int samples = 0;               // frames with the shoulder and the trochanter both tracked
+  double span_s = 0.0;           // from the first to the last of them
+  double trunk_swing_deg = 0.0;  // range of the line's angle from the image vertical (quantiles)
+  bool implausible = false;      // judged and above TrunkSwingOptions::max_trunk_swing_deg
+};
+
 // One walk through the view: from its first to its last tracked frame.
 struct TrackPass {
   long long first_frame = -1, last_frame = -1, label_frame = -1;
@@ -181,6 +192,7 @@ struct TrackPass {
   // markers: pelvis, thigh or shank clusters): followed as unlabelled, never output.
   int unlabelled_markers = 0;
   BothWaysCheck both_ways;
+  TrunkSwingCheck trunk_swing;
 };
 
 enum class TrackVerdict { kOk, kReview, kFailed };
