@@ -4,6 +4,7 @@
 #include <cmath>
 #include <deque>
 #include <limits>
+#include <map>
 #include <memory>
 #include <numeric>
 #include <optional>
@@ -12,10 +13,10 @@
 #include "core/landmark_table.h"
 #include "tracker/acquisition.h"
 #include "tracker/both_ways.h"
-#include "tracker/trunk_swing.h"
 #include "tracker/change_gate.h"
 #include "tracker/confidence.h"
 #include "tracker/leg_tracker.h"
+#include "tracker/trunk_swing.h"
 
 namespace sagitta {
 namespace {
@@ -1079,7 +1080,29 @@ std::optional<TrackResult> TrackWithoutShoulder(const std::filesystem::path& vid
   return res;
 }
 
+
 }  // namespace
+
+bool FiveLabelledOnTheSixsShoulder(const TrackResult& six, const TrackResult& five) {
+  constexpr long long kMinShiftFrames = 5;
+  bool trunk_like = false;
+  for (const TrackPass& p : six.passes) trunk_like |= p.trunk_swing.judged && !p.trunk_swing.implausible;
+  if (!trunk_like) return false;
+  const double r = std::max(six.mean_marker_radius_px, 1.0);
+  std::map<long long, const TrackedFrame*> by_frame;
+  for (const TrackedFrame& f : six.frames) by_frame[f.frame] = &f;
+  long long on_shoulder = 0, on_trochanter = 0;
+  for (const TrackedFrame& f : five.frames) {
+    const TrackedPoint& t5 = f.points[kT];
+    const auto it = by_frame.find(f.frame);
+    if (t5.status != MarkerStatus::kTracked || it == by_frame.end()) continue;
+    const TrackedPoint& s6 = it->second->points[kS];
+    const TrackedPoint& t6 = it->second->points[kT];
+    on_shoulder += s6.status == MarkerStatus::kTracked && Dist(t5.p, s6.p) <= r;
+    on_trochanter += t6.status == MarkerStatus::kTracked && Dist(t5.p, t6.p) <= r;
+  }
+  return on_shoulder >= kMinShiftFrames && on_shoulder > on_trochanter;
+}
 
 TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& opt) {
   opt.Check();
@@ -1090,7 +1113,9 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
   // shoulder, trochanter or condyle was not followed with confidence (mean tracking score below
   // the review level: a highlight taken for the shoulder, or the chain labelled one marker up;
   // a doubtful foot marker is not what a missing shoulder causes). The five are kept only when
-  // they are all followed with confidence: evidence that the six were labelled wrong.
+  // they are all followed with confidence (evidence that the six were labelled wrong) and are
+  // not labelled one marker up from a six whose trunk moved like a trunk
+  // (FiveLabelledOnTheSixsShoulder).
   const bool automatic_six = opt.landmarks == kAllLandmarkSet && opt.labels_csv.empty();
   TrackResult six;
   try {
@@ -1106,8 +1131,9 @@ TrackResult TrackVideo(const std::filesystem::path& video, const TrackOptions& o
     upper_doubtful |= six.mean_tracking_score[LandmarkIndex(l)] < kReviewMeanConfidence;
   if (!automatic_six || !upper_doubtful) return six;
   std::string why_not;
-  if (auto five = TrackWithoutShoulder(video, opt, &why_not)) return *std::move(five);
-  return six;
+  auto five = TrackWithoutShoulder(video, opt, &why_not);
+  if (!five || FiveLabelledOnTheSixsShoulder(six, *five)) return six;
+  return *std::move(five);
 }
 
 }  // namespace sagitta

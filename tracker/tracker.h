@@ -245,6 +245,14 @@ struct TrackResult {
   std::array<double, kNumLandmarks> mean_tracking_score{};
 };
 
+// The five landmarks tracked without the shoulder (TrackVideo's second run) are labelled one
+// marker up from the six: their trochanter lies on the six's shoulder marker (within the six's
+// mean marker radius) in more frames than on the six's trochanter, in at least 5 frames, while
+// the six's shoulder-to-trochanter line swung like a trunk in some pass (TrunkSwingCheck judged
+// and plausible). Frames are matched by their decoded frame index. Sweep scenes 49 and 116: such
+// a five had 176 and 35 wrong-but-tracked marker-frames where the six had 0 and 5.
+bool FiveLabelledOnTheSixsShoulder(const TrackResult& six, const TrackResult& five);
+
 // Tracks `video`. InputError for an unreadable file or bad option / labels file; ProcessingError
 // when the clip has no markers, fewer than six moving markers, or cannot be labelled anywhere.
 // With the six landmarks asked for automatically (no --landmarks, no --labels), the clip is

@@ -252,5 +252,56 @@ TEST(Tracker, WritesContractFiles) {
   EXPECT_EQ(frames, r.frames.size());
 }
 
+// The second run without the shoulder against the six (FiveLabelledOnTheSixsShoulder): hand-made
+// results of 20 frames with the six's shoulder at y = 100 and trochanter at y = 300.
+TrackResult SixWithATrunk(bool trunk_judged) {
+  TrackResult six;
+  six.mean_marker_radius_px = 4.0;
+  TrackPass p;
+  p.trunk_swing.judged = trunk_judged;
+  p.trunk_swing.trunk_swing_deg = 16.0;
+  six.passes.push_back(p);
+  for (int k = 0; k < 20; ++k) {
+    TrackedFrame f;
+    f.pass = 0;
+    f.frame = 100 + k;
+    f.points[LandmarkIndex(Landmark::kShoulder)] = {cv::Point2d(200 + k, 100), MarkerStatus::kTracked, 0.9};
+    f.points[LandmarkIndex(Landmark::kTrochanter)] = {cv::Point2d(200 + k, 300), MarkerStatus::kTracked, 0.9};
+    six.frames.push_back(f);
+  }
+  return six;
+}
+
+// A five whose trochanter is at height y (+ 1 px) in `frames` frames from frame 100.
+TrackResult FiveWithTrochanterAt(double y, int frames) {
+  TrackResult five;
+  for (int k = 0; k < frames; ++k) {
+    TrackedFrame f;
+    f.pass = 0;
+    f.frame = 100 + k;
+    f.points[LandmarkIndex(Landmark::kTrochanter)] = {cv::Point2d(200 + k, y + 1), MarkerStatus::kTracked, 0.9};
+    five.frames.push_back(f);
+  }
+  return five;
+}
+
+TEST(Tracker, AFiveLabelledOnTheSixsShoulderIsTold) {
+  // On the six's shoulder: one marker up.
+  EXPECT_TRUE(FiveLabelledOnTheSixsShoulder(SixWithATrunk(true), FiveWithTrochanterAt(100, 20)));
+  // On the six's trochanter: the same labelling.
+  EXPECT_FALSE(FiveLabelledOnTheSixsShoulder(SixWithATrunk(true), FiveWithTrochanterAt(300, 20)));
+  // Elsewhere (neither): no evidence of a shift.
+  EXPECT_FALSE(FiveLabelledOnTheSixsShoulder(SixWithATrunk(true), FiveWithTrochanterAt(200, 20)));
+  // Too few frames in common.
+  EXPECT_FALSE(FiveLabelledOnTheSixsShoulder(SixWithATrunk(true), FiveWithTrochanterAt(100, 4)));
+  EXPECT_TRUE(FiveLabelledOnTheSixsShoulder(SixWithATrunk(true), FiveWithTrochanterAt(100, 5)));
+  // The six's trunk line not judged (or swinging like a thigh): the six's shoulder is not shown
+  // to be a shoulder, so the five is not refused on it.
+  EXPECT_FALSE(FiveLabelledOnTheSixsShoulder(SixWithATrunk(false), FiveWithTrochanterAt(100, 20)));
+  TrackResult thigh_like = SixWithATrunk(true);
+  thigh_like.passes[0].trunk_swing.implausible = true;
+  EXPECT_FALSE(FiveLabelledOnTheSixsShoulder(thigh_like, FiveWithTrochanterAt(100, 20)));
+}
+
 }  // namespace
 }  // namespace sagitta

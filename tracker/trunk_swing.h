@@ -1,12 +1,11 @@
 // How far the trunk line swings over a pass: a check of the upper chain's labels against how
 // people walk (docs/tracker.md, "Trunk swing"). The segment from the shoulder marker to the
-// trochanter marker is the trunk (HAT); in walking it stays within a few degrees of its mean
-// lean (trunk and pelvis ~3-5 deg of sagittal range; the trochanter marker's own excursion
-// with hip flexion, ~4 cm on a ~0.5 m line, adds ~5 deg), while a thigh swings 35-50 deg and a
-// shank 60-80 deg. A "trunk" that swings like a thigh is a labelling shifted along the chain
-// (the shoulder's label on the trochanter's marker, found when the shoulder's marker does not
-// stand out and another blob takes its place in the vertical order): its positions are wrong
-// however well the tracking then follows them.
+// trochanter marker is the trunk (HAT). Over Winter's stride (Appendix A, Table A.3: the HAT
+// line from the trochanter to the rib-cage marker) its angle ranges 15.9 deg between the 10 %
+// and 90 % quantiles, the thigh's 37.9 deg, the leg's 68.8 deg. A "trunk" that swings like a
+// thigh is a labelling shifted along the chain (the shoulder's label on the trochanter's marker,
+// found when the shoulder's marker does not stand out and another blob takes its place in the
+// vertical order): its positions are wrong however well the tracking then follows them.
 #pragma once
 
 #include <vector>
@@ -23,8 +22,8 @@ struct TrunkSwingOptions {
   // stretch may see a thigh over too little of its swing to tell it from a trunk.
   int min_samples = 10;
   double min_span_s = 0.5;
-  // Above this range (deg) the line is not a trunk: halfway between the most a walking trunk
-  // line swings (~20 deg) and the least a thigh does over half a stride or more (~35 deg).
+  // Above this range (deg) the line is not a trunk: about halfway between a walking trunk
+  // line's (Winter: 15.9 deg) and a thigh's (37.9 deg over the whole stride; less over part).
   double max_trunk_swing_deg = 30.0;
 };
 
