@@ -435,8 +435,9 @@ void Judge(TrackResult* res) {
     if (!ts.implausible) continue;
     worsen(TrackVerdict::kFailed,
            Cat("pass ", p + 1, ": the line labelled trunk (shoulder to trochanter) swings ",
-               std::lround(ts.trunk_swing_deg), " deg over ", ts.samples, " frames (a walking trunk line stays within ~20 deg, "
-               "a thigh swings 35-50): the upper chain's labels are shifted along the body, and its markers are not tracked in this pass"));
+               std::lround(ts.trunk_swing_deg), " deg over ", ts.samples, " frames (over Winter's walking stride his trunk line ranges "
+               "16 deg, his thigh 38): the upper chain's labels are shifted along the body, and its markers are not "
+               "tracked in this pass"));
   }
   // As many moving marker-like blobs as landmarks (or more) in frames no pass covers, for longer than the bar: the
   // subject was probably in view but not labelled there (acquisition late or a pass missed).
@@ -1079,7 +1080,6 @@ std::optional<TrackResult> TrackWithoutShoulder(const std::filesystem::path& vid
   res.verdict_reasons.insert(res.verdict_reasons.begin(), kShoulderNotFound);
   return res;
 }
-
 
 }  // namespace
 

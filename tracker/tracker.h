@@ -249,8 +249,8 @@ struct TrackResult {
 // marker up from the six: their trochanter lies on the six's shoulder marker (within the six's
 // mean marker radius) in more frames than on the six's trochanter, in at least 5 frames, while
 // the six's shoulder-to-trochanter line swung like a trunk in some pass (TrunkSwingCheck judged
-// and plausible). Frames are matched by their decoded frame index. Sweep scenes 49 and 116: such
-// a five had 176 and 35 wrong-but-tracked marker-frames where the six had 0 and 5.
+// and plausible). Frames are matched by their decoded frame index. Sweep scene 116: such a five
+// had 35 wrong-but-tracked marker-frames where the six had 5.
 bool FiveLabelledOnTheSixsShoulder(const TrackResult& six, const TrackResult& five);
 
 // Tracks `video`. InputError for an unreadable file or bad option / labels file; ProcessingError
@@ -261,7 +261,8 @@ bool FiveLabelledOnTheSixsShoulder(const TrackResult& six, const TrackResult& fi
 // is not followed with confidence (mean tracking score below the verdict's review level). That
 // second try is a guess at what went wrong, so its result stands only when its own tracking
 // needs no review (verdict not failed, every landmark's mean tracking score at least the review
-// level): then `landmarks_not_found` says so and the verdict is at least review with
+// level) and it is not the six one marker up (FiveLabelledOnTheSixsShoulder): then
+// `landmarks_not_found` says so and the verdict is at least review with
 // kShoulderNotFound first among its reasons; else the six's ProcessingError or result.
 inline constexpr const char* kShoulderNotFound =
     "the shoulder marker was not found or not followed with the other five: tracked without it "
