@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-#include <string>
 
 #include "core/error.h"
 
@@ -27,7 +26,7 @@ double Quantile(std::vector<double> v, double q) {
 }  // namespace
 
 TrunkSwingCheck MeasureTrunkSwing(const std::vector<TrackedFrame>& frames, int pass, const LandmarkSet& set,
-                             const TrunkSwingOptions& opt) {
+                                  const TrunkSwingOptions& opt) {
   SAGITTA_CHECK(opt.low_quantile < opt.high_quantile && opt.min_samples >= 2, "trunk swing options out of order");
   TrunkSwingCheck out;
   if (!set[kS] || !set[kT]) return out;
@@ -55,7 +54,7 @@ TrunkSwingCheck MeasureTrunkSwing(const std::vector<TrackedFrame>& frames, int p
 }
 
 TrunkSwingCheck RejectImplausibleChain(std::vector<TrackedFrame>* frames, int pass, const LandmarkSet& set,
-                                  const TrunkSwingOptions& opt) {
+                                       const TrunkSwingOptions& opt) {
   const TrunkSwingCheck cs = MeasureTrunkSwing(*frames, pass, set, opt);
   if (!cs.implausible) return cs;
   for (TrackedFrame& f : *frames) {
@@ -65,7 +64,7 @@ TrunkSwingCheck RejectImplausibleChain(std::vector<TrackedFrame>* frames, int pa
       if (!set[l] || q.status != MarkerStatus::kTracked) continue;
       q.status = MarkerStatus::kLost;
       q.confidence = 0.0;
-      f.flags.push_back(std::string("trunk_swing:") + std::string(LandmarkName(kAllLandmarks[l])));
+      f.flags.push_back(Cat("trunk_swing:", LandmarkName(kAllLandmarks[l])));
     }
   }
   return cs;

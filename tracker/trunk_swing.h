@@ -27,11 +27,10 @@ struct TrunkSwingOptions {
   double max_trunk_swing_deg = 30.0;
 };
 
-
 // The trunk line's swing over the frames of `pass` in `frames` (TrackedFrame::pass). Not judged
 // without the shoulder and the trochanter in `set`.
 TrunkSwingCheck MeasureTrunkSwing(const std::vector<TrackedFrame>& frames, int pass, const LandmarkSet& set,
-                             const TrunkSwingOptions& opt = {});
+                                  const TrunkSwingOptions& opt = {});
 
 // MeasureTrunkSwing, and when the trunk line is implausible the pass's tracked shoulder,
 // trochanter and condyle points become lost (confidence 0) with the flag
@@ -39,6 +38,6 @@ TrunkSwingCheck MeasureTrunkSwing(const std::vector<TrackedFrame>& frames, int p
 // there leaves none of its markers trustworthy. The foot's markers (labelled from the foot's
 // own geometry below the malleolus) and the malleolus are kept.
 TrunkSwingCheck RejectImplausibleChain(std::vector<TrackedFrame>* frames, int pass, const LandmarkSet& set,
-                                  const TrunkSwingOptions& opt = {});
+                                       const TrunkSwingOptions& opt = {});
 
 }  // namespace sagitta
